@@ -1,0 +1,50 @@
+"""The ``hrpstop`` command line.
+
+Each module of this package (other than those starting with ``_``) is one
+command group and exposes ``register(subparsers)``. Modules import their heavy
+dependencies inside the command functions, so that ``--help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+from hrpstop.errors import HrpstopError
+
+__all__ = ["build_parser", "main"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the argument parser with every command group registered."""
+    parser = argparse.ArgumentParser(
+        prog="hrpstop",
+        description="Emergent walking stop for humanoids: preview control, criteria maps, MuJoCo.",
+    )
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    subparsers.required = True
+    package = importlib.import_module(__name__)
+    for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda i: i.name):
+        if info.name.startswith("_"):
+            continue
+        module = importlib.import_module(f"{__name__}.{info.name}")
+        module.register(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        code = args.func(args)
+    except HrpstopError as error:
+        print(f"hrpstop: error: {error}", file=sys.stderr)
+        return 2
+    return int(code or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
