@@ -43,6 +43,9 @@ def main(argv: list[str] | None = None) -> int:
     except HrpstopError as error:
         print(f"hrpstop: error: {error}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into e.g. `head`
+        sys.stderr.close()
+        return 0
     return int(code or 0)
 
 
