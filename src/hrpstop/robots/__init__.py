@@ -1,0 +1,1 @@
+"""Robot models: descriptions, the registry, MJCF generation and the engine mapping."""

@@ -1,0 +1,190 @@
+"""What downstream code needs to know about a robot: :class:`RobotDescription`.
+
+A description is read from the robot's MJCF file (actuators, keyframe, custom
+numeric data) plus the few figures a file cannot hold (sole geometry, the gait
+that suits the robot). Nothing downstream hard-codes a robot: it asks the
+description.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hrpstop.errors import ConfigError, RobotError, check_positive
+from hrpstop.robots import names
+
+__all__ = [
+    "HALF_SITTING_KEY",
+    "VELOCITY_LIMITS_NUMERIC",
+    "GaitSuggestion",
+    "RobotDescription",
+    "ServoGains",
+    "SoleGeometry",
+]
+
+HALF_SITTING_KEY = "half_sitting"
+"""Name of the MJCF keyframe holding the half-sitting posture (base on the floor)."""
+VELOCITY_LIMITS_NUMERIC = "velocity_limits"
+"""Name of the MJCF custom numeric holding joint velocity limits, actuator order [rad] / [s]."""
+
+
+@dataclass(frozen=True)
+class SoleGeometry:
+    """Rectangular sole, in the sole frame (origin below the ankle, x forward).
+
+    Attributes:
+        length: heel-to-toe length [m].
+        width: side-to-side width [m]; the sole is centred laterally on the ankle.
+        ankle_to_heel: distance from the sole-frame origin back to the heel edge [m].
+    """
+
+    length: float  # [m]
+    width: float  # [m]
+    ankle_to_heel: float  # [m]
+
+    def __post_init__(self) -> None:
+        check_positive("sole.length", self.length)
+        check_positive("sole.width", self.width)
+        check_positive("sole.ankle_to_heel", self.ankle_to_heel)
+        if self.ankle_to_heel >= self.length:
+            raise ConfigError(
+                f"sole.ankle_to_heel={self.ankle_to_heel} must be < sole.length={self.length}"
+            )
+
+    @property
+    def ankle_to_toe(self) -> float:
+        """Distance from the sole-frame origin forward to the toe edge [m]."""
+        return self.length - self.ankle_to_heel
+
+    @property
+    def center_in_sole(self) -> np.ndarray:
+        """Centre of the sole rectangle in the sole frame (x, y) [m]."""
+        return np.array([0.5 * self.length - self.ankle_to_heel, 0.0])
+
+    def corners_in_sole(self) -> np.ndarray:
+        """Corners of the sole in the sole frame, counter-clockwise (x, y) [m], shape (4, 2)."""
+        back, front, half = -self.ankle_to_heel, self.ankle_to_toe, 0.5 * self.width
+        return np.array([[back, -half], [front, -half], [front, half], [back, half]])
+
+    def to_dict(self) -> dict[str, float]:
+        """The three defining figures, as plain floats [m]."""
+        return {"length": self.length, "width": self.width, "ankle_to_heel": self.ankle_to_heel}
+
+
+@dataclass(frozen=True)
+class ServoGains:
+    """Gains of one joint position servo, torque = kp (q_ref - q) - kv dq.
+
+    Attributes:
+        kp: stiffness [N m] / [rad].
+        kv: damping [N m s] / [rad].
+    """
+
+    kp: float  # [N m] / [rad]
+    kv: float  # [N m s] / [rad]
+
+
+@dataclass(frozen=True)
+class GaitSuggestion:
+    """A walking gait that suits the robot (the paper's gait for HRP-2).
+
+    Attributes:
+        step_length: forward step length [m].
+        single_support: single-support duration [s].
+        double_support: double-support duration [s].
+        step_width: lateral distance between the two sole frames [m].
+    """
+
+    step_length: float  # [m]
+    single_support: float  # [s]
+    double_support: float  # [s]
+    step_width: float  # [m]
+
+    def __post_init__(self) -> None:
+        for key in ("step_length", "single_support", "double_support", "step_width"):
+            check_positive(f"gait.{key}", getattr(self, key))
+
+
+@dataclass(frozen=True)
+class RobotDescription:
+    """Everything downstream code needs to know about one humanoid.
+
+    Joint-indexed tuples follow ``joint_names`` (the MuJoCo actuator order, which
+    is also the order of the actuated joints in qpos and in Pinocchio's q).
+
+    Attributes:
+        name: registry name (``"kairo"``, ``"talos"``).
+        title: one-line human description.
+        mjcf_path: robot MJCF file (no floor; wrap it with ``build_scene``).
+        joint_names: actuated joint names, in order.
+        half_sitting: half-sitting joint angles [rad].
+        velocity_limits: joint velocity limits [rad] / [s].
+        position_limits: joint ranges (low, high) [rad].
+        servo_gains: position-servo gains of each joint.
+        base_body: free-floating base body (the waist, holding the IMU).
+        torso_body: the chest / torso body whose orientation the walker keeps upright.
+        base_height: waist origin above the floor at half-sitting [m].
+        sole: sole geometry (same for both feet).
+        ankle_height: ankle joint centre above the sole bottom [m].
+        mass: total mass [kg].
+        height: standing height, legs straight, sole to top of head [m].
+        com_height: centre of mass above the floor at half-sitting [m].
+        gait: a gait that suits the robot.
+        feet: names of each foot's bodies, sites and sensors (left, right).
+    """
+
+    name: str
+    title: str
+    mjcf_path: Path
+    joint_names: tuple[str, ...]
+    half_sitting: tuple[float, ...]  # [rad]
+    velocity_limits: tuple[float, ...]  # [rad] / [s]
+    position_limits: tuple[tuple[float, float], ...]  # [rad]
+    servo_gains: tuple[ServoGains, ...]
+    base_body: str
+    torso_body: str
+    base_height: float  # [m]
+    sole: SoleGeometry
+    ankle_height: float  # [m]
+    mass: float  # [kg]
+    height: float  # [m]
+    com_height: float  # [m]
+    gait: GaitSuggestion
+    feet: tuple[names.FootNames, names.FootNames] = field(default=names.FEET)
+
+    def __post_init__(self) -> None:
+        n = len(self.joint_names)
+        for key in ("half_sitting", "velocity_limits", "position_limits", "servo_gains"):
+            if len(getattr(self, key)) != n:
+                raise RobotError(
+                    f"robot {self.name!r}: {key} has {len(getattr(self, key))} entries "
+                    f"but there are {n} joints"
+                )
+        for key in ("base_height", "ankle_height", "mass", "height", "com_height"):
+            value = getattr(self, key)
+            if not (math.isfinite(value) and value > 0):
+                raise RobotError(f"robot {self.name!r}: {key}={value!r} must be finite and > 0")
+
+    @property
+    def dof(self) -> int:
+        """Number of actuated joints."""
+        return len(self.joint_names)
+
+    @property
+    def half_sitting_by_joint(self) -> dict[str, float]:
+        """Half-sitting angle of each joint, by joint name [rad]."""
+        return dict(zip(self.joint_names, self.half_sitting, strict=True))
+
+    def joint_index(self, joint: str) -> int:
+        """Index of ``joint`` in ``joint_names``; :class:`RobotError` if unknown."""
+        try:
+            return self.joint_names.index(joint)
+        except ValueError:
+            raise RobotError(
+                f"robot {self.name!r} has no actuated joint {joint!r}; "
+                f"joints: {', '.join(self.joint_names)}"
+            ) from None

@@ -1,0 +1,180 @@
+"""Build the MuJoCo and Pinocchio models of a description (loaded once, cached).
+
+The cached models are shared: treat them as read-only (copy a MuJoCo model
+with ``copy.copy(model)`` before changing its parameters).
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from hrpstop.errors import RobotError
+from hrpstop.robots import names
+from hrpstop.robots.description import (
+    HALF_SITTING_KEY,
+    VELOCITY_LIMITS_NUMERIC,
+    GaitSuggestion,
+    RobotDescription,
+    ServoGains,
+    SoleGeometry,
+)
+from hrpstop.robots.mapping import JointMapping
+from hrpstop.robots.scene import build_scene
+
+__all__ = [
+    "describe_mjcf",
+    "joint_mapping",
+    "mujoco_model",
+    "new_data",
+    "pinocchio_model",
+]
+
+
+@functools.lru_cache(maxsize=8)
+def _scene(path: str, mtime_ns: int) -> mujoco.MjModel:
+    return build_scene(path)
+
+
+def mujoco_model(robot: RobotDescription) -> mujoco.MjModel:
+    """The compiled scene (robot on the floor, 1 ms step) of ``robot``; cached, read-only."""
+    path = Path(robot.mjcf_path)
+    if not path.is_file():
+        raise RobotError(f"robot {robot.name!r}: MJCF file {path} does not exist")
+    return _scene(str(path), path.stat().st_mtime_ns)
+
+
+def new_data(robot: RobotDescription, model: mujoco.MjModel | None = None) -> mujoco.MjData:
+    """Fresh data at the half-sitting keyframe (soles on the floor), after ``mj_forward``.
+
+    Args:
+        robot: the robot.
+        model: the model to use (default: :func:`mujoco_model` of ``robot``).
+    """
+    model = mujoco_model(robot) if model is None else model
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(HALF_SITTING_KEY).id)
+    mujoco.mj_forward(model, data)
+    return data
+
+
+@functools.lru_cache(maxsize=8)
+def _pinocchio(path: str, mtime_ns: int) -> Any:
+    import pinocchio
+
+    try:
+        return pinocchio.buildModelFromMJCF(path)
+    except (RuntimeError, ValueError) as error:
+        raise RobotError(f"Pinocchio cannot load {path}: {error}") from error
+
+
+def pinocchio_model(robot: RobotDescription) -> Any:
+    """The ``pinocchio.Model`` of ``robot`` (free-flyer base) from its MJCF; cached, read-only.
+
+    Pinocchio 4.1 turns the MJCF free joint into a ``JointModelFreeFlyer`` named
+    :data:`~hrpstop.robots.names.BASE_FREE_JOINT`, welded bodies into ``BODY``
+    frames attached to their parent joint, and sites into ``OP_FRAME`` frames.
+    MJCF has no velocity limit, so the description's limits are copied into
+    ``model.velocityLimit``.
+    """
+    path = Path(robot.mjcf_path)
+    if not path.is_file():
+        raise RobotError(f"robot {robot.name!r}: MJCF file {path} does not exist")
+    model = _pinocchio(str(path), path.stat().st_mtime_ns)
+    for joint, limit in zip(robot.joint_names, robot.velocity_limits, strict=True):
+        model.velocityLimit[model.joints[model.getJointId(joint)].idx_v] = limit
+    return model
+
+
+def joint_mapping(robot: RobotDescription) -> JointMapping:
+    """The qpos/qvel <-> q/v mapping between the two engines' models of ``robot``."""
+    return JointMapping.from_models(mujoco_model(robot), pinocchio_model(robot))
+
+
+def _standing_height(model: mujoco.MjModel) -> float:
+    """Top of the highest geom above the soles with every joint at zero (legs straight) [m]."""
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    top = -np.inf
+    for g in range(model.ngeom):
+        rot = data.geom_xmat[g].reshape(3, 3)
+        center = data.geom_xpos[g] + rot @ model.geom_aabb[g, :3]
+        top = max(top, center[2] + np.abs(rot[2]) @ model.geom_aabb[g, 3:])
+    sole_z = min(data.site(f.sole_site).xpos[2] for f in names.FEET)
+    return float(top - sole_z)
+
+
+def describe_mjcf(
+    *,
+    name: str,
+    title: str,
+    mjcf_path: Path,
+    base_body: str,
+    torso_body: str,
+    sole: SoleGeometry,
+    gait: GaitSuggestion,
+) -> RobotDescription:
+    """Read a :class:`RobotDescription` from a robot MJCF written by hrpstop's builders.
+
+    Joint names, ranges, servo gains, half-sitting and velocity limits come
+    from the file (actuators, ``half_sitting`` keyframe, ``velocity_limits``
+    numeric); mass, standing height and CoM height are computed from it.
+
+    Raises:
+        RobotError: if the file lacks what hrpstop's builders put in it.
+    """
+    path = Path(mjcf_path)
+    if not path.is_file():
+        raise RobotError(f"robot {name!r}: MJCF file {path} does not exist")
+    model = mujoco.MjModel.from_xml_path(str(path))
+    try:
+        key = model.key(HALF_SITTING_KEY)
+        velocity = np.array(model.numeric(VELOCITY_LIMITS_NUMERIC).data)
+        model.body(base_body)
+        model.body(torso_body)
+        for foot in names.FEET:
+            model.site(foot.sole_site)
+            model.site(foot.ankle_ft_site)
+    except KeyError as error:
+        raise RobotError(f"robot {name!r}: {path} lacks {error}") from None
+    joints, ranges, gains = [], [], []
+    for a in range(model.nu):
+        if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT:
+            raise RobotError(f"robot {name!r}: actuator {a} does not drive a joint")
+        joint = model.joint(int(model.actuator_trnid[a, 0]))
+        joints.append(joint.name)
+        ranges.append((float(joint.range[0]), float(joint.range[1])))
+        kp, kv = float(model.actuator_gainprm[a, 0]), float(-model.actuator_biasprm[a, 2])
+        gains.append(ServoGains(kp=kp, kv=kv))
+    if len(velocity) != model.nu:
+        raise RobotError(f"robot {name!r}: {len(velocity)} velocity limits for {model.nu} joints")
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, key.id)
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    half_sitting = tuple(float(data.qpos[model.jnt_qposadr[model.joint(j).id]]) for j in joints)
+    left = names.LEFT
+    ankle_height = float(data.site(left.ankle_ft_site).xpos[2] - data.site(left.sole_site).xpos[2])
+    return RobotDescription(
+        name=name,
+        title=title,
+        mjcf_path=path,
+        joint_names=tuple(joints),
+        half_sitting=half_sitting,
+        velocity_limits=tuple(float(v) for v in velocity),
+        position_limits=tuple(ranges),
+        servo_gains=tuple(gains),
+        base_body=base_body,
+        torso_body=torso_body,
+        base_height=float(data.body(base_body).xpos[2]),
+        sole=sole,
+        ankle_height=ankle_height,
+        mass=float(model.body_subtreemass[0]),
+        height=_standing_height(model),
+        com_height=float(data.subtree_com[0][2]),
+        gait=gait,
+    )

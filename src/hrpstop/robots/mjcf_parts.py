@@ -1,0 +1,285 @@
+"""MJCF building blocks shared by every generated robot (kairo and the URDF loader).
+
+Both robot builders call these helpers, so every robot gets the same foot
+structure, sensor set, servo model, collision filtering and metadata, all named
+from :mod:`hrpstop.robots.names`.
+
+Collision filtering (MuJoCo collides two geoms when
+``contype1 & conaffinity2 or contype2 & conaffinity1``):
+
+============  =======  ===========  ==========================================
+geom          contype  conaffinity  collides with
+============  =======  ===========  ==========================================
+floor         1        0            soles, fall geoms
+sole boxes    2        3            floor, the other sole
+fall geoms    0        1            floor only (knees, torso, head, hands, ...)
+visual        0        0            nothing
+============  =======  ===========  ==========================================
+
+So the robot never collides with itself except foot against foot, and any
+contact of a fall geom with the floor means the robot fell.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from hrpstop.errors import RobotError
+from hrpstop.robots import names
+from hrpstop.robots.description import HALF_SITTING_KEY, VELOCITY_LIMITS_NUMERIC, SoleGeometry
+
+__all__ = [
+    "FALL_GEOM_GROUP",
+    "SOLE_GEOM_GROUP",
+    "VISUAL_GEOM_GROUP",
+    "JointSpec",
+    "add_fall_geom",
+    "add_foot",
+    "add_imu_site",
+    "add_joint",
+    "add_sensors",
+    "add_visual_geom",
+    "box_inertia",
+    "cylinder_inertia",
+    "finish_robot",
+    "new_robot_spec",
+]
+
+VISUAL_GEOM_GROUP = 1
+FALL_GEOM_GROUP = 3
+SOLE_GEOM_GROUP = 3
+SOLE_THICKNESS = 0.02  # [m] height of the sole box (its top is hidden inside the foot)
+SOLE_FRICTION = 1.0  # sliding friction coefficient of rubber soles on a floor
+
+
+@dataclass(frozen=True)
+class JointSpec:
+    """One actuated hinge joint and its position servo.
+
+    Attributes:
+        name: joint (and actuator) name.
+        axis: rotation axis in the child body frame.
+        range: joint range (low, high) [rad].
+        velocity_limit: maximum joint speed [rad] / [s] (stored as custom numeric data).
+        torque_limit: servo torque saturation [N m].
+        armature: reflected rotor inertia, rotor inertia x gear ratio² [kg m²].
+        kp: servo stiffness [N m] / [rad].
+        kv: servo damping [N m s] / [rad].
+        half_sitting: angle at half-sitting [rad].
+    """
+
+    name: str
+    axis: tuple[float, float, float]
+    range: tuple[float, float]  # [rad]
+    velocity_limit: float  # [rad] / [s]
+    torque_limit: float  # [N m]
+    armature: float  # [kg m²]
+    kp: float  # [N m] / [rad]
+    kv: float  # [N m s] / [rad]
+    half_sitting: float = 0.0  # [rad]
+
+    def __post_init__(self) -> None:
+        low, high = self.range
+        if not low < high:
+            raise RobotError(f"joint {self.name!r}: range {self.range} is empty")
+        if not low <= self.half_sitting <= high:
+            raise RobotError(
+                f"joint {self.name!r}: half-sitting {self.half_sitting} outside range {self.range}"
+            )
+
+
+def box_inertia(mass: float, size: Sequence[float]) -> list[float]:
+    """Principal inertia of a uniform solid box of full side lengths ``size`` [kg m²]."""
+    x, y, z = size
+    return [mass * (y * y + z * z) / 12, mass * (x * x + z * z) / 12, mass * (x * x + y * y) / 12]
+
+
+def cylinder_inertia(mass: float, radius: float, length: float) -> list[float]:
+    """Principal inertia of a uniform solid cylinder along z [kg m²]."""
+    side = mass * (3 * radius * radius + length * length) / 12
+    return [side, side, 0.5 * mass * radius * radius]
+
+
+def new_robot_spec(model_name: str) -> mujoco.MjSpec:
+    """An empty robot spec: radians, explicit inertias only, 1 ms implicitfast physics."""
+    spec = mujoco.MjSpec()
+    spec.modelname = model_name
+    spec.compiler.degree = False
+    spec.compiler.autolimits = True
+    # Inertias come from the link descriptions, never from the (simplified) geoms.
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    spec.option.timestep = 0.001
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    return spec
+
+
+def set_inertial(
+    body: mujoco.MjsBody, mass: float, com: Sequence[float], inertia: Sequence[float]
+) -> None:
+    """Give ``body`` an explicit inertial: mass [kg], CoM in body [m], principal inertia [kg m²]."""
+    body.mass = mass
+    body.ipos = list(com)
+    body.inertia = list(inertia)
+    body.explicitinertial = True
+
+
+def add_joint(spec: mujoco.MjSpec, body: mujoco.MjsBody, joint: JointSpec) -> None:
+    """Add ``joint`` as a hinge of ``body`` and a position servo driving it."""
+    body.add_joint(
+        name=joint.name,
+        type=mujoco.mjtJoint.mjJNT_HINGE,
+        axis=list(joint.axis),
+        range=list(joint.range),
+        armature=joint.armature,
+    )
+    act = spec.add_actuator(name=joint.name, target=joint.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    act.set_to_position(kp=joint.kp, kv=joint.kv)
+    act.ctrlrange = list(joint.range)
+    act.forcerange = [-joint.torque_limit, joint.torque_limit]
+
+
+def add_visual_geom(body: mujoco.MjsBody, **kwargs: object) -> mujoco.MjsGeom:
+    """A geom that is only drawn (no collision, no mass)."""
+    geom = body.add_geom(contype=0, conaffinity=0, group=VISUAL_GEOM_GROUP, **kwargs)
+    geom.rgba = kwargs.get("rgba", [0.7, 0.7, 0.75, 1.0])  # type: ignore[assignment]
+    return geom
+
+
+def add_fall_geom(body: mujoco.MjsBody, **kwargs: object) -> mujoco.MjsGeom:
+    """A geom that collides with the floor only: touching the floor with it is a fall."""
+    geom = body.add_geom(contype=0, conaffinity=1, group=FALL_GEOM_GROUP, **kwargs)
+    if "rgba" not in kwargs:
+        geom.rgba = [0.55, 0.6, 0.7, 1.0]
+    return geom
+
+
+def add_foot(
+    ankle_roll_body: mujoco.MjsBody,
+    foot: names.FootNames,
+    sole: SoleGeometry,
+    ankle_height: float,
+    mass: float,
+    com: Sequence[float],
+    inertia: Sequence[float],
+) -> mujoco.MjsBody:
+    """Add the welded foot body: box sole, ankle F/T site, sole site.
+
+    Args:
+        ankle_roll_body: the last leg link (after the ankle-roll joint); its
+            origin must be the ankle joint centre with axes aligned to the foot.
+        foot: names of this foot.
+        sole: sole geometry.
+        ankle_height: ankle centre above the sole bottom [m].
+        mass: mass of the foot below the F/T sensor [kg] (may be 0).
+        com: its centre of mass in the foot frame [m].
+        inertia: its principal inertia [kg m²].
+
+    Returns:
+        The foot body.
+    """
+    body = ankle_roll_body.add_body(name=foot.foot_body, pos=[0, 0, 0])
+    if mass > 0:
+        set_inertial(body, mass, com, inertia)
+    center_x = float(sole.center_in_sole[0])
+    body.add_geom(
+        name=foot.sole_geom,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.5 * sole.length, 0.5 * sole.width, 0.5 * SOLE_THICKNESS],
+        pos=[center_x, 0, -ankle_height + 0.5 * SOLE_THICKNESS],
+        contype=2,
+        conaffinity=3,
+        group=SOLE_GEOM_GROUP,
+        friction=[SOLE_FRICTION, 0.005, 0.0001],
+        rgba=[0.2, 0.2, 0.25, 1.0],
+    )
+    body.add_site(name=foot.ankle_ft_site, pos=[0, 0, 0], size=[0.01, 0.01, 0.01])
+    body.add_site(name=foot.sole_site, pos=[0, 0, -ankle_height], size=[0.01, 0.01, 0.01])
+    return body
+
+
+def add_imu_site(base_body: mujoco.MjsBody, pos: Sequence[float]) -> None:
+    """Add the IMU site to the floating base, axes of the base."""
+    base_body.add_site(name=names.IMU_SITE, pos=list(pos), size=[0.01, 0.01, 0.01])
+
+
+def add_sensors(spec: mujoco.MjSpec) -> None:
+    """Add the ankle force/torque sensors and the waist IMU (sites must exist)."""
+    site = mujoco.mjtObj.mjOBJ_SITE
+    for foot in names.FEET:
+        spec.add_sensor(
+            name=foot.force_sensor,
+            type=mujoco.mjtSensor.mjSENS_FORCE,
+            objtype=site,
+            objname=foot.ankle_ft_site,
+        )
+        spec.add_sensor(
+            name=foot.torque_sensor,
+            type=mujoco.mjtSensor.mjSENS_TORQUE,
+            objtype=site,
+            objname=foot.ankle_ft_site,
+        )
+    spec.add_sensor(
+        name=names.IMU_GYRO, type=mujoco.mjtSensor.mjSENS_GYRO, objtype=site, objname=names.IMU_SITE
+    )
+    spec.add_sensor(
+        name=names.IMU_ACCELEROMETER,
+        type=mujoco.mjtSensor.mjSENS_ACCELEROMETER,
+        objtype=site,
+        objname=names.IMU_SITE,
+    )
+    spec.add_sensor(
+        name=names.IMU_FRAMEQUAT,
+        type=mujoco.mjtSensor.mjSENS_FRAMEQUAT,
+        objtype=site,
+        objname=names.IMU_SITE,
+    )
+
+
+def finish_robot(spec: mujoco.MjSpec, joints: Sequence[JointSpec]) -> mujoco.MjSpec:
+    """Add the sensors, velocity limits and half-sitting keyframe; check the result.
+
+    The keyframe puts the base upright at the height where both soles touch
+    the floor plane z = 0.
+
+    Args:
+        spec: robot spec with bodies, joints, servos, feet and IMU site.
+        joints: the actuated joints, in actuator order.
+
+    Returns:
+        The same spec, completed.
+    """
+    add_sensors(spec)
+    spec.add_numeric(
+        name=VELOCITY_LIMITS_NUMERIC, data=[j.velocity_limit for j in joints], size=len(joints)
+    )
+    model = spec.compile()
+    actuators = [model.actuator(i).name for i in range(model.nu)]
+    if actuators != [j.name for j in joints]:
+        raise RobotError(f"actuator order {actuators} differs from the joint list")
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.qpos0
+    for joint in joints:
+        data.qpos[model.jnt_qposadr[model.joint(joint.name).id]] = joint.half_sitting
+    mujoco.mj_kinematics(model, data)
+    sole_z = [data.site(foot.sole_site).xpos[2] for foot in names.FEET]
+    if abs(sole_z[0] - sole_z[1]) > 1e-9:
+        raise RobotError(f"half-sitting soles at different heights {sole_z}")
+    qpos = data.qpos.copy()
+    qpos[2] -= sole_z[0]
+    spec.add_key(
+        name=HALF_SITTING_KEY,
+        qpos=qpos.tolist(),
+        ctrl=[j.half_sitting for j in joints],
+    )
+    return spec
+
+
+def halfsitting_qpos(model: mujoco.MjModel) -> np.ndarray:
+    """The half-sitting keyframe's qpos (MuJoCo layout, base quaternion wxyz), shape (nq,)."""
+    key = model.key(HALF_SITTING_KEY)
+    return np.array(key.qpos, dtype=float)

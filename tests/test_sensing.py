@@ -1,0 +1,116 @@
+"""Measured ZMP, contact CoP, contact detection and support polygons."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hrpstop.robots import names
+from hrpstop.robots.loading import mujoco_model, new_data
+from hrpstop.robots.registry import get_robot
+from hrpstop.sensing import (
+    FeetSensing,
+    contact_cop_in_world,
+    convex_hull,
+    signed_distance_to_polygon,
+    zmp_on_plane,
+)
+
+SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+
+
+def test_zmp_of_a_point_force_is_that_point():
+    point = np.array([0.03, -0.02, -0.105])  # on the sole plane, 0.105 m below the sensor
+    force = np.array([4.0, -3.0, 250.0])
+    torque = np.cross(point, force)  # about the sensor origin
+    np.testing.assert_allclose(zmp_on_plane(force, torque, point[2]), point[:2], atol=1e-12)
+    assert np.all(np.isnan(zmp_on_plane(np.array([0, 0, -1.0]), np.zeros(3))))
+
+
+def test_convex_hull_drops_inner_points_and_is_ccw():
+    rng = np.random.default_rng(0)
+    pts = np.vstack([SQUARE, rng.uniform(0.1, 0.9, (20, 2))])
+    hull = convex_hull(pts)
+    assert len(hull) == 4
+    area2 = np.sum(hull[:, 0] * np.roll(hull[:, 1], -1) - np.roll(hull[:, 0], -1) * hull[:, 1])
+    assert area2 == pytest.approx(2.0)  # positive: counter-clockwise
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-1, 2), st.floats(-1, 2))
+def test_signed_distance_to_square(x: float, y: float):
+    d = float(signed_distance_to_polygon(np.array([x, y]), SQUARE))
+    if 0 <= x <= 1 and 0 <= y <= 1:
+        assert d == pytest.approx(min(x, 1 - x, y, 1 - y), abs=1e-12)
+    else:
+        dx, dy = max(-x, 0, x - 1), max(-y, 0, y - 1)
+        assert d == pytest.approx(-np.hypot(dx, dy), abs=1e-12)
+
+
+def test_signed_distance_is_vectorised():
+    pts = np.array([[[0.5, 0.5], [2.0, 0.5]], [[0.5, 0.1], [0.5, -1.0]]])
+    np.testing.assert_allclose(
+        signed_distance_to_polygon(pts, SQUARE), [[0.5, -1.0], [0.1, -1.0]], atol=1e-12
+    )
+
+
+@pytest.fixture(scope="module")
+def settled():
+    """Kairo after 1 s of standing: (model, data, sensing)."""
+    robot = get_robot("kairo")
+    model = mujoco_model(robot)
+    data = new_data(robot)
+    for _ in range(1000):
+        mujoco.mj_step(model, data)
+    return robot, model, data, FeetSensing(model)
+
+
+def test_ft_sign_and_weight(settled):
+    robot, model, data, sensing = settled
+    # Raw MuJoCo force sensor: the ankle pushes the foot down, f_z < 0.
+    for foot in names.FEET:
+        assert data.sensor(foot.force_sensor).data[2] < -100
+    meas = sensing.measure(data)
+    weight = robot.mass * -model.opt.gravity[2]
+    assert meas.force_in_world[:, 2].sum() == pytest.approx(weight, rel=1e-3)
+    assert meas.force_in_world[0, 2] == pytest.approx(meas.force_in_world[1, 2], rel=1e-3)
+
+
+def test_ft_zmp_matches_contact_cop(settled):
+    _, model, data, sensing = settled
+    meas = sensing.measure(data)
+    cop, fz = contact_cop_in_world(model, data, sensing.floor_geom)
+    assert fz > 0
+    np.testing.assert_allclose(meas.combined_zmp_in_world, cop, atol=1e-4)
+    # The per-foot ZMPs, expressed in each sole frame, lie on the sole.
+    for k, foot in enumerate(names.FEET):
+        sole_pos = data.site(foot.sole_site).xpos
+        np.testing.assert_allclose(meas.zmp_in_world[k], sole_pos[:2] + meas.zmp_in_sole[k],
+                                   atol=1e-6)  # fmt: skip
+
+
+def test_support_polygon_covers_both_soles(settled):
+    robot, model, data, sensing = settled
+    assert sensing.soles_in_contact(model, data).tolist() == [True, True]
+    polygon = sensing.support_polygon_in_world(model, data)
+    xs, ys = polygon[:, 0], polygon[:, 1]
+    assert xs.max() - xs.min() == pytest.approx(robot.sole.length, abs=1e-3)
+    assert ys.max() - ys.min() == pytest.approx(robot.gait.step_width + robot.sole.width, abs=1e-3)
+    zmp = sensing.measure(data).combined_zmp_in_world
+    assert signed_distance_to_polygon(zmp, polygon) > 0.03
+
+
+def test_lifted_robot_has_no_support():
+    robot = get_robot("kairo")
+    model = mujoco_model(robot)
+    data = new_data(robot)
+    data.qpos[2] += 0.1
+    mujoco.mj_forward(model, data)
+    sensing = FeetSensing(model)
+    assert sensing.soles_in_contact(model, data).tolist() == [False, False]
+    assert sensing.support_polygon_in_world(model, data).shape == (0, 2)
+    cop, fz = contact_cop_in_world(model, data, sensing.floor_geom)
+    assert fz == 0 and np.all(np.isnan(cop))
