@@ -1,0 +1,185 @@
+"""MuJoCo simulation of a humanoid under joint position servos, with measurements.
+
+Physics runs at the scene's step (1 ms); the servos receive new joint-angle
+references every control period (5 ms), as on HRP-2. Each control tick the
+simulator can report the ZMP measured from the ankle force/torque sensors, the
+support polygon of the soles in contact, and whether the robot fell.
+
+A fall is declared when the waist drops below ``min_base_height`` of its
+half-sitting height, when the waist tilts more than ``max_tilt``, or when any
+geom other than a sole touches the floor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from hrpstop.errors import ConfigError, SimulationError, check_positive
+from hrpstop.robots import loading
+from hrpstop.robots.description import RobotDescription
+from hrpstop.sensing import FeetSensing, convex_hull, signed_distance_to_polygon
+
+__all__ = ["FallCriteria", "Measurement", "Simulator"]
+
+
+@dataclass(frozen=True)
+class FallCriteria:
+    """When the robot counts as fallen."""
+
+    min_base_height: float = 0.6  # [1] fraction of the half-sitting waist height
+    max_tilt: float = 0.6  # [rad] waist tilt from vertical
+
+    def __post_init__(self) -> None:
+        check_positive("min_base_height", self.min_base_height)
+        check_positive("max_tilt", self.max_tilt)
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the simulated sensors and the contact state say at one instant."""
+
+    time: float  # [s]
+    zmp_in_world: np.ndarray  # (2,) combined ZMP from the ankle F/T sensors [m]; NaN if airborne
+    foot_zmp_in_world: np.ndarray  # (2, 2) per foot (left, right) [m]; NaN when unloaded
+    normal_force: np.ndarray  # (2,) vertical ground reaction per foot [N]
+    in_contact: np.ndarray  # (2,) bool, left and right sole
+    support_polygon_in_world: np.ndarray  # (M, 2) counter-clockwise [m]
+    support_margin: float  # signed distance of the ZMP inside the polygon [m]
+    com_in_world: np.ndarray  # (3,) [m]
+    base_position_in_world: np.ndarray  # (3,) [m]
+    base_tilt: float  # [rad]
+    fell: bool
+    fall_reason: str | None
+
+
+class Simulator:
+    """A robot in its MuJoCo scene, driven by joint-angle references.
+
+    Args:
+        robot: The robot description.
+        control_dt: Control period [s]; a whole number of physics steps.
+        fall: Fall criteria.
+    """
+
+    def __init__(
+        self,
+        robot: RobotDescription,
+        control_dt: float = 0.005,
+        fall: FallCriteria | None = None,
+    ) -> None:
+        self.robot = robot
+        self.model = loading.mujoco_model(robot)
+        self.data = mujoco.MjData(self.model)
+        self.mapping = loading.joint_mapping(robot)
+        self.sensing = FeetSensing.from_model(self.model)
+        self.fall = FallCriteria() if fall is None else fall
+        physics_dt = float(self.model.opt.timestep)
+        n_sub = control_dt / physics_dt
+        if abs(n_sub - round(n_sub)) > 1e-9 or round(n_sub) < 1:
+            raise ConfigError(
+                f"control_dt={control_dt} s must be a whole multiple of the physics step "
+                f"{physics_dt} s"
+            )
+        self.n_substeps = round(n_sub)
+        self.control_dt = control_dt
+        actuated = [self.model.joint(int(self.model.actuator_trnid[a, 0])).name
+                    for a in range(self.model.nu)]
+        if tuple(actuated) != tuple(robot.joint_names):
+            raise SimulationError(
+                f"robot {robot.name!r}: actuator order {actuated} differs from joint_names"
+            )
+        self._base_body = self.model.body(robot.base_body).id
+        self._floor = self.sensing.floor_geom
+        self._sole_geoms = {self.model.geom(f.sole_geom).id for f in robot.feet}
+        self._nominal_base_height = robot.base_height
+        self._kv_over_kp = np.array([g.kv / g.kp for g in robot.servo_gains])
+
+    def reset(self, q: np.ndarray) -> None:
+        """Put the robot at Pinocchio configuration ``q``, at rest, servos holding it."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = self.mapping.q_to_qpos(q)
+        self.data.qvel[:] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        self.data.ctrl[:] = self.joint_angles()
+
+    def joint_angles(self) -> np.ndarray:
+        """Measured actuated joint angles in ``robot.joint_names`` order [rad]."""
+        adr = self.model.jnt_qposadr[self.model.actuator_trnid[:, 0]]
+        return self.data.qpos[adr].copy()
+
+    def step(self, joint_refs: np.ndarray, joint_velocity_refs: np.ndarray | None = None) -> None:
+        """Send joint-angle (and optionally rate) references and advance one control period.
+
+        MuJoCo's position servo applies ``kp (ctrl - q) - kv q̇``; sending
+        ``ctrl = q_ref + (kv / kp) q̇_ref`` makes it the PD servo with velocity
+        feed-forward of a real robot, ``kp (q_ref - q) + kv (q̇_ref - q̇)``, so moving
+        joints do not lag their references by ``kv q̇ / kp``.
+        """
+        refs = np.asarray(joint_refs, dtype=float)
+        if refs.shape != (self.model.nu,) or not np.all(np.isfinite(refs)):
+            raise SimulationError(
+                f"joint references must be {self.model.nu} finite angles; got shape {refs.shape}"
+            )
+        if joint_velocity_refs is not None:
+            refs = refs + self._kv_over_kp * np.asarray(joint_velocity_refs, dtype=float)
+        self.data.ctrl[:] = refs
+        mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+        if not np.all(np.isfinite(self.data.qacc)):
+            raise SimulationError(f"the physics diverged at t={self.data.time:.3f} s")
+
+    @property
+    def time(self) -> float:
+        """Simulation time [s]."""
+        return float(self.data.time)
+
+    def _illegal_contact(self) -> str | None:
+        d = self.data
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if self._floor in (g1, g2):
+                other = g2 if g1 == self._floor else g1
+                if other not in self._sole_geoms:
+                    return f"{self.model.geom(other).name or other} touched the floor"
+        return None
+
+    def measure(self) -> Measurement:
+        """Read the sensors and the contact state."""
+        m, d = self.model, self.data
+        meas = self.sensing.measure(d)
+        contact = self.sensing.soles_in_contact(m, d)
+        corners = self.sensing.sole_corners_in_world(d)  # (2, 4, 2)
+        pts = corners[contact].reshape(-1, 2)
+        polygon = convex_hull(pts) if pts.size else np.empty((0, 2))
+        zmp = meas.combined_zmp_in_world
+        if polygon.shape[0] >= 3 and np.all(np.isfinite(zmp)):
+            margin = float(signed_distance_to_polygon(zmp[None], polygon)[0])
+        else:
+            margin = -np.inf if polygon.shape[0] < 3 else float("nan")
+        base_pos = d.xpos[self._base_body].copy()
+        zaxis = d.xmat[self._base_body].reshape(3, 3)[:, 2]
+        tilt = float(np.arccos(np.clip(zaxis[2], -1.0, 1.0)))
+        reason = None
+        if base_pos[2] < self.fall.min_base_height * self._nominal_base_height:
+            reason = f"waist at {base_pos[2]:.3f} m"
+        elif tilt > self.fall.max_tilt:
+            reason = f"waist tilted {tilt:.2f} rad"
+        else:
+            reason = self._illegal_contact()
+        return Measurement(
+            time=float(d.time),
+            zmp_in_world=zmp,
+            foot_zmp_in_world=meas.zmp_in_world,
+            normal_force=meas.force_in_world[:, 2],
+            in_contact=contact,
+            support_polygon_in_world=polygon,
+            support_margin=margin,
+            com_in_world=d.subtree_com[0].copy(),
+            base_position_in_world=base_pos,
+            base_tilt=tilt,
+            fell=reason is not None,
+            fall_reason=reason,
+        )

@@ -1,0 +1,173 @@
+"""The walking controller: pattern generator + swing feet + whole-body IK, per 5 ms tick.
+
+Data flows one way: the footstep plan gives the ZMP reference and the feet
+trajectories; the pattern generator gives the CoM; the whole-body IK turns the
+CoM and the feet into joint-angle references for the servos. A new plan can be
+installed at any tick (:meth:`WalkingController.replace_plan`): the ZMP reference
+is swapped in the preview window and a foot in mid-swing is re-planned with a
+cubic spline that keeps its position and velocity continuous.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from hrpstop.errors import ConfigError, check_positive
+from hrpstop.gait import FootPose, FootstepPlan, Phase
+from hrpstop.pattern import PatternGenerator, PatternSample
+from hrpstop.preview import PreviewGains, PreviewParams
+from hrpstop.robots.description import RobotDescription
+from hrpstop.swing import CubicSegment, FootTrajectory
+from hrpstop.wholebody import FootTarget, IkGains, IkResult, WholeBodyIK, WholeBodyTargets
+
+__all__ = ["TickOutput", "WalkingConfig", "WalkingController", "half_sitting_configuration"]
+
+
+@dataclass(frozen=True)
+class WalkingConfig:
+    """Parameters of the walking controller."""
+
+    lift_height: float = 0.04  # [m] swing-foot lift at mid-swing
+    control_dt: float = 0.005  # [s]
+    preview_time: float = 1.6  # [s]
+    qe: float = 1.0
+    r: float = 1e-6
+
+    def __post_init__(self) -> None:
+        check_positive("lift_height", self.lift_height)
+        check_positive("control_dt", self.control_dt)
+        if self.lift_height > 0.3:
+            raise ConfigError(f"lift_height={self.lift_height} m; valid: (0, 0.3] m")
+
+
+@dataclass(frozen=True)
+class TickOutput:
+    """What one control tick produced."""
+
+    time: float  # [s]
+    pattern: PatternSample
+    com_target_in_world: np.ndarray  # (3,) [m]
+    feet: dict[str, FootTarget]
+    ik: IkResult
+
+
+def _pose4(pose: FootPose, z: float = 0.0) -> np.ndarray:
+    return np.array([pose.x, pose.y, z, pose.yaw])
+
+
+def half_sitting_configuration(robot: RobotDescription, model: pin.Model) -> np.ndarray:
+    """Pinocchio configuration at half-sitting, waist upright at ``robot.base_height``."""
+    q = pin.neutral(model)
+    q[2] = robot.base_height
+    for name, angle in zip(robot.joint_names, robot.half_sitting, strict=True):
+        q[model.joints[model.getJointId(name)].idx_q] = angle
+    return q
+
+
+class WalkingController:
+    """Turns a footstep plan into joint-angle references, tick by tick.
+
+    Args:
+        robot: The robot.
+        model: Its Pinocchio model.
+        plan: The footstep plan to walk (its feet start poses are where the robot stands).
+        config: Controller parameters.
+        ik_gains: Whole-body IK gains.
+    """
+
+    def __init__(
+        self,
+        robot: RobotDescription,
+        model: pin.Model,
+        plan: FootstepPlan,
+        config: WalkingConfig | None = None,
+        ik_gains: IkGains | None = None,
+    ) -> None:
+        self.robot = robot
+        self.config = WalkingConfig() if config is None else config
+        self.ik = WholeBodyIK(robot, model, half_sitting_configuration(robot, model), ik_gains)
+        self.plan = plan
+        self.dt = self.config.control_dt
+        # Stand: put the soles on the plan's start poses and the CoM over their midpoint,
+        # at the half-sitting CoM height, which is also the cart-table's z_c.
+        self.ik.update()
+        self.com_height = float(self.ik.com()[2] - self.ik.foot_pose("left").translation[2])
+        start = {"left": _pose4(plan.left_start), "right": _pose4(plan.right_start)}
+        mid = 0.5 * (start["left"][:2] + start["right"][:2])
+        self.standing_targets = WholeBodyTargets(
+            com_in_world=np.array([mid[0], mid[1], self.com_height]),
+            com_velocity_in_world=np.zeros(3),
+            feet={s: FootTarget(p, np.zeros(4)) for s, p in start.items()},
+            waist_yaw=0.5 * (plan.left_start.yaw + plan.right_start.yaw),
+        )
+        self.ik.converge(self.standing_targets, self.dt)
+        self.initial_q = self.ik.q.copy()
+        params = PreviewParams(
+            com_height=self.com_height,
+            dt=self.dt,
+            preview_time=self.config.preview_time,
+            qe=self.config.qe,
+            r=self.config.r,
+        )
+        self.gains = PreviewGains.from_params(params)
+        self.generator = PatternGenerator(self.gains, plan.zmp_reference(), mid)
+        self.feet = {side: FootTrajectory(start[side]) for side in ("left", "right")}
+        self._add_swings(plan, after=-np.inf)
+
+    # ---- plan ------------------------------------------------------------------------------
+    def _add_swings(self, plan: FootstepPlan, after: float) -> None:
+        for step in plan.steps:
+            if step.liftoff_time >= after:
+                self.feet[step.foot].add_swing(
+                    step.liftoff_time, step.landing_time, _pose4(step.target),
+                    self.config.lift_height,
+                )
+
+    def replace_plan(self, plan: FootstepPlan) -> dict[str, CubicSegment]:
+        """Follow ``plan`` from the current tick on.
+
+        The ZMP reference is swapped in the preview window; each foot drops its
+        future segments; a foot in mid-swing whose step changed is re-planned with
+        a cubic spline to its new landing.
+
+        Returns:
+            The re-planned swing segments by side (empty when no foot was in the air).
+        """
+        t = self.generator.time
+        self.generator.replace_reference(plan.zmp_reference())
+        replanned: dict[str, CubicSegment] = {}
+        for side, traj in self.feet.items():
+            current = next(
+                (s for s in plan.steps if s.foot == side and s.liftoff_time < t < s.landing_time),
+                None,
+            )
+            if current is not None and traj.is_swinging(t):
+                replanned[side] = traj.replan(t, current.landing_time, _pose4(current.target))
+            else:
+                traj.hold(t)
+        self._add_swings(plan, after=t)
+        self.plan = plan
+        return replanned
+
+    def phase(self) -> Phase:
+        """The plan's phase at the current time."""
+        return self.plan.phase_at(self.generator.time)
+
+    # ---- tick ------------------------------------------------------------------------------
+    def tick(self) -> TickOutput:
+        """Advance one control period and return the joint references for the servos."""
+        sample = self.generator.step()
+        t = sample.time
+        feet = {}
+        for side, traj in self.feet.items():
+            pose, rate = traj.sample(t)
+            feet[side] = FootTarget(pose, rate)
+        com = np.array([sample.com_in_world[0], sample.com_in_world[1], self.com_height])
+        com_vel = np.array([*sample.com_velocity_in_world, 0.0])
+        yaw = 0.5 * (feet["left"].pose_xyz_yaw[3] + feet["right"].pose_xyz_yaw[3])
+        targets = WholeBodyTargets(com, com_vel, feet, yaw)
+        result = self.ik.solve(targets, self.dt)
+        return TickOutput(t, sample, com, feet, result)
