@@ -13,7 +13,7 @@ from hrpstop.robots.loading import joint_mapping, mujoco_model, pinocchio_model
 from hrpstop.robots.mapping import quat_wxyz_to_rotation, quat_wxyz_to_xyzw, quat_xyzw_to_wxyz
 from hrpstop.robots.registry import get_robot, list_robots
 
-ROBOTS = ["kairo"]
+ROBOTS = ["kairo", "talos"]
 N_RANDOM = 20
 
 

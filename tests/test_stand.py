@@ -11,7 +11,7 @@ from hrpstop.robots.kairo import KAIRO_MJCF_PATH, kairo_xml
 from hrpstop.robots.registry import get_robot
 from hrpstop.robots.standing import StandResult, run_standing
 
-ROBOTS = ["kairo"]
+ROBOTS = ["kairo", "talos"]
 
 
 @pytest.fixture(scope="session", params=ROBOTS)

@@ -183,8 +183,8 @@ def add_foot(
         The foot body.
     """
     body = ankle_roll_body.add_body(name=foot.foot_body, pos=[0, 0, 0])
-    if mass > 0:
-        set_inertial(body, mass, com, inertia)
+    # An explicit inertial even when massless: Pinocchio needs one on every body.
+    set_inertial(body, mass, com, inertia)
     center_x = float(sole.center_in_sole[0])
     body.add_geom(
         name=foot.sole_geom,
