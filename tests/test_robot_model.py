@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pinocchio as pin
@@ -193,3 +195,26 @@ def test_velocity_limits_reach_pinocchio(engines: Engines):
     for joint, limit in zip(engines.robot.joint_names, engines.robot.velocity_limits, strict=True):
         assert model.velocityLimit[model.joints[model.getJointId(joint)].idx_v] == limit
         assert 0 < limit < 20
+
+
+def test_urdf_conversion_is_cached_by_content(tmp_path):
+    from hrpstop.robots.talos import talos_config
+    from hrpstop.robots.urdf_loader import convert_urdf
+
+    config = talos_config()
+    first = convert_urdf(config, tmp_path)
+    stamp = first.stat().st_mtime_ns
+    assert convert_urdf(config, tmp_path) == first
+    assert first.stat().st_mtime_ns == stamp  # reused, not rewritten
+    assert [p.name for p in tmp_path.iterdir()] == [first.name]  # no temporary left behind
+    lighter = dataclasses.replace(config, ankle_height=config.ankle_height + 0.001)
+    assert convert_urdf(lighter, tmp_path) != first
+
+
+def test_missing_example_robot_data_is_a_robot_error(monkeypatch, tmp_path):
+    from hrpstop.robots import talos
+
+    monkeypatch.setattr(talos, "_ERD_SUBDIR", tmp_path / "nowhere")
+    monkeypatch.delenv("EXAMPLE_ROBOT_DATA_DIR", raising=False)
+    with pytest.raises(RobotError, match="talos_data was not found"):
+        talos.example_robot_data_dir()

@@ -114,3 +114,14 @@ def test_lifted_robot_has_no_support():
     assert sensing.support_polygon_in_world(model, data).shape == (0, 2)
     cop, fz = contact_cop_in_world(model, data, sensing.floor_geom)
     assert fz == 0 and np.all(np.isnan(cop))
+
+
+def test_imu_at_rest_reads_gravity(settled):
+    _, model, data, _ = settled
+    accel = data.sensor(names.IMU_ACCELEROMETER).data
+    # Proper acceleration: +g upward; the servo sag tilts the waist by a few mrad.
+    assert np.linalg.norm(accel) == pytest.approx(-model.opt.gravity[2], abs=0.01)
+    assert accel[2] > 0.999 * -model.opt.gravity[2]
+    np.testing.assert_allclose(data.sensor(names.IMU_GYRO).data, 0, atol=1e-3)
+    quat_wxyz = data.sensor(names.IMU_FRAMEQUAT).data
+    assert abs(quat_wxyz[0]) == pytest.approx(1.0, abs=1e-4)

@@ -43,10 +43,13 @@ the waist at the zero posture: x forward, y left, z up):
   forearm forward), wrist yaw (z), wrist pitch (y); the hands are welded.
 
 Servos: MuJoCo ``position`` actuators, torque = kp (q_ref - q) - kv dq,
-saturated at the joint torque limit. Leg gains (kp 6000 N m/rad) make a 1 mrad
-error cost 6 N m, close to the stiffness of HRP-2's high-gain PD loops; the
-leg damping kv = 300 N m s/rad damps the whole-body sway on the ankles
-(about 3 Hz) to a damping ratio near 0.5. kv is applied implicitly by the
+saturated at the joint torque limit. Leg gains kp = 30000 N m/rad (a 1 mrad
+error costs 30 N m) and kv = 800 N m s/rad, as stiff as HRP-2's high-gain PD
+loops behind harmonic drives. They were raised from 6000/300 after walking in
+MuJoCo: with 6000 the robot rocked on its soles (ankle sway near 2 Hz excited
+by each transfer) and fell after 3-4 steps; with 30000/800 it walks 10 steps.
+The walking controller sends ``q_ref + (kv / kp) q̇_ref`` so that the servo acts
+as a PD with velocity feed-forward. kv is applied implicitly by the
 ``implicitfast`` integrator, which keeps the 1 ms step stable even for the
 light distal links. Rotor armature is rotor inertia x gear ratio² (about 1e-5 kg m²
 x 100-160² for the leg drives).
@@ -146,8 +149,8 @@ _AX_Y = (0.0, 1.0, 0.0)
 _AX_Z = (0.0, 0.0, 1.0)
 
 # Drive classes: (velocity limit [rad]/[s], torque limit [N m], armature [kg m²], kp, kv).
-_LEG_PITCH = (4.0, 300.0, 0.25, 6000.0, 300.0)
-_LEG_OTHER = (4.5, 200.0, 0.15, 6000.0, 300.0)
+_LEG_PITCH = (4.0, 300.0, 0.25, 30000.0, 800.0)
+_LEG_OTHER = (4.5, 200.0, 0.15, 30000.0, 800.0)
 _CHEST = (3.0, 200.0, 0.15, 4000.0, 200.0)
 _ARM = (3.5, 80.0, 0.05, 1500.0, 30.0)
 _WRIST = (4.0, 20.0, 0.01, 300.0, 6.0)
