@@ -162,18 +162,18 @@
   </worldbody>
 
   <actuator>
-    <general name="left_hip_yaw" joint="left_hip_yaw" ctrlrange="-0.523599 0.785398" forcerange="-200 200" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
-    <general name="left_hip_roll" joint="left_hip_roll" ctrlrange="-0.349066 0.610865" forcerange="-200 200" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
-    <general name="left_hip_pitch" joint="left_hip_pitch" ctrlrange="-2.18166 0.733038" forcerange="-300 300" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
-    <general name="left_knee" joint="left_knee" ctrlrange="-0.0349066 2.61799" forcerange="-300 300" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
-    <general name="left_ankle_pitch" joint="left_ankle_pitch" ctrlrange="-1.309 0.733038" forcerange="-300 300" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
-    <general name="left_ankle_roll" joint="left_ankle_roll" ctrlrange="-0.610865 0.349066" forcerange="-200 200" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
-    <general name="right_hip_yaw" joint="right_hip_yaw" ctrlrange="-0.785398 0.523599" forcerange="-200 200" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
-    <general name="right_hip_roll" joint="right_hip_roll" ctrlrange="-0.610865 0.349066" forcerange="-200 200" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
-    <general name="right_hip_pitch" joint="right_hip_pitch" ctrlrange="-2.18166 0.733038" forcerange="-300 300" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
-    <general name="right_knee" joint="right_knee" ctrlrange="-0.0349066 2.61799" forcerange="-300 300" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
-    <general name="right_ankle_pitch" joint="right_ankle_pitch" ctrlrange="-1.309 0.733038" forcerange="-300 300" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
-    <general name="right_ankle_roll" joint="right_ankle_roll" ctrlrange="-0.349066 0.610865" forcerange="-200 200" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -300"/>
+    <general name="left_hip_yaw" joint="left_hip_yaw" ctrlrange="-0.523599 0.785398" forcerange="-200 200" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
+    <general name="left_hip_roll" joint="left_hip_roll" ctrlrange="-0.349066 0.610865" forcerange="-200 200" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
+    <general name="left_hip_pitch" joint="left_hip_pitch" ctrlrange="-2.18166 0.733038" forcerange="-300 300" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
+    <general name="left_knee" joint="left_knee" ctrlrange="-0.0349066 2.61799" forcerange="-300 300" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
+    <general name="left_ankle_pitch" joint="left_ankle_pitch" ctrlrange="-1.309 0.733038" forcerange="-300 300" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
+    <general name="left_ankle_roll" joint="left_ankle_roll" ctrlrange="-0.610865 0.349066" forcerange="-200 200" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
+    <general name="right_hip_yaw" joint="right_hip_yaw" ctrlrange="-0.785398 0.523599" forcerange="-200 200" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
+    <general name="right_hip_roll" joint="right_hip_roll" ctrlrange="-0.610865 0.349066" forcerange="-200 200" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
+    <general name="right_hip_pitch" joint="right_hip_pitch" ctrlrange="-2.18166 0.733038" forcerange="-300 300" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
+    <general name="right_knee" joint="right_knee" ctrlrange="-0.0349066 2.61799" forcerange="-300 300" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
+    <general name="right_ankle_pitch" joint="right_ankle_pitch" ctrlrange="-1.309 0.733038" forcerange="-300 300" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
+    <general name="right_ankle_roll" joint="right_ankle_roll" ctrlrange="-0.349066 0.610865" forcerange="-200 200" input="pos" biastype="affine" gainprm="30000" biasprm="0 -30000 -800"/>
     <general name="chest_yaw" joint="chest_yaw" ctrlrange="-0.785398 0.785398" forcerange="-200 200" input="pos" biastype="affine" gainprm="4000" biasprm="0 -4000 -200"/>
     <general name="chest_pitch" joint="chest_pitch" ctrlrange="-0.0872665 1.0472" forcerange="-200 200" input="pos" biastype="affine" gainprm="4000" biasprm="0 -4000 -200"/>
     <general name="neck_yaw" joint="neck_yaw" ctrlrange="-0.785398 0.785398" forcerange="-15 15" input="pos" biastype="affine" gainprm="300" biasprm="0 -300 -6"/>

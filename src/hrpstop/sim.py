@@ -154,7 +154,15 @@ class Simulator:
         corners = self.sensing.sole_corners_in_world(d)  # (2, 4, 2)
         pts = corners[contact].reshape(-1, 2)
         polygon = convex_hull(pts) if pts.size else np.empty((0, 2))
-        zmp = meas.combined_zmp_in_world
+        # Combine only the feet that touch the floor: a swinging foot's sensor reads
+        # the foot's own inertia, which is not a ground reaction.
+        fz = meas.force_in_world[:, 2]
+        loaded = contact & (fz > 0) & np.all(np.isfinite(meas.zmp_in_world), axis=1)
+        if loaded.any():
+            w = fz[loaded]
+            zmp = (w[:, None] * meas.zmp_in_world[loaded]).sum(axis=0) / w.sum()
+        else:
+            zmp = np.full(2, np.nan)
         if polygon.shape[0] >= 3 and np.all(np.isfinite(zmp)):
             margin = float(signed_distance_to_polygon(zmp[None], polygon)[0])
         else:
