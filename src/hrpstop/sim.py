@@ -85,8 +85,10 @@ class Simulator:
             )
         self.n_substeps = round(n_sub)
         self.control_dt = control_dt
-        actuated = [self.model.joint(int(self.model.actuator_trnid[a, 0])).name
-                    for a in range(self.model.nu)]
+        actuated = [
+            self.model.joint(int(self.model.actuator_trnid[a, 0])).name
+            for a in range(self.model.nu)
+        ]
         if tuple(actuated) != tuple(robot.joint_names):
             raise SimulationError(
                 f"robot {robot.name!r}: actuator order {actuated} differs from joint_names"

@@ -59,12 +59,23 @@ class Trace:
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The per-tick series as arrays."""
-        keys = ("time", "zmp_ref", "zmp_cart", "zmp_measured", "com_ref", "com_measured",
-                "support_margin", "feet_targets", "qpos")
+        keys = (
+            "time",
+            "zmp_ref",
+            "zmp_cart",
+            "zmp_measured",
+            "com_ref",
+            "com_measured",
+            "support_margin",
+            "feet_targets",
+            "qpos",
+        )
         return {k: np.asarray(getattr(self, k)) for k in keys}
 
 
-def walk_params_for(robot: RobotDescription, n_steps: int, step_width: float | None = None) -> WalkParams:
+def walk_params_for(
+    robot: RobotDescription, n_steps: int, step_width: float | None = None
+) -> WalkParams:
     """The robot's suggested gait as :class:`WalkParams` for ``n_steps`` steps."""
     g = robot.gait
     return WalkParams(
@@ -82,6 +93,7 @@ def run_plan(
     config: WalkingConfig | None = None,
     on_tick: Callable[[WalkingController, TickOutput, Measurement], None] | None = None,
     duration: float | None = None,
+    rrd_path: str | None = None,
 ) -> tuple[dict[str, Any], Trace]:
     """Walk ``plan`` in MuJoCo; return a summary and the per-tick trace.
 
@@ -92,6 +104,7 @@ def run_plan(
         on_tick: Called after every tick (e.g. to inject a stop command).
         duration: Simulated time after the settle [s]; default until the plan's end
             plus :data:`REST_AFTER`.
+        rrd_path: Write a Rerun recording of the run there.
     """
     pin_model = loading.pinocchio_model(robot)
     controller = WalkingController(robot, pin_model, plan, config)
@@ -104,18 +117,44 @@ def run_plan(
     duration = (plan.end_time + REST_AFTER) if duration is None else duration
     n_ticks = round(duration / controller.dt)
     fell, reason, fall_time = False, None, None
+    recorder = None
+    if rrd_path is not None:
+        from hrpstop.recording import TrialRecorder
+
+        recorder = TrialRecorder(rrd_path, sim.model)
     wall = time.perf_counter()
-    for _ in range(n_ticks):
-        out = controller.tick()
-        sim.step(out.ik.joint_angles, out.ik.joint_velocities)
-        meas = sim.measure()
-        trace.add(out, meas, sim.data.qpos)
-        if on_tick is not None:
-            on_tick(controller, out, meas)
-        if meas.fell:
-            fell, reason, fall_time = True, meas.fall_reason, out.time
-            break
+    try:
+        for _ in range(n_ticks):
+            out = controller.tick()
+            sim.step(out.ik.joint_angles, out.ik.joint_velocities)
+            meas = sim.measure()
+            trace.add(out, meas, sim.data.qpos)
+            if recorder is not None:
+                recorder.log_tick(
+                    out.time,
+                    sim.data,
+                    meas.zmp_in_world,
+                    out.pattern.zmp_ref_in_world,
+                    out.pattern.zmp_in_world,
+                    meas.com_in_world,
+                    out.com_target_in_world,
+                    meas.support_polygon_in_world,
+                    trace.feet_targets[-1],
+                )
+            if on_tick is not None:
+                on_tick(controller, out, meas)
+            if meas.fell:
+                fell, reason, fall_time = True, meas.fall_reason, out.time
+                if recorder is not None:
+                    recorder.event(out.time, f"fall: {reason}")
+                break
+    except BaseException:
+        if recorder is not None:
+            recorder.abort()
+        raise
     wall = time.perf_counter() - wall
+    if recorder is not None:
+        recorder.close()
     arr = trace.arrays()
     zmp_err = np.linalg.norm(arr["zmp_measured"] - arr["zmp_ref"], axis=1)
     start = plan.feet_before_step(0)
@@ -141,13 +180,15 @@ def run_walk(
     n_steps: int = 10,
     config: WalkingConfig | None = None,
     step_width: float | None = None,
+    rrd_path: str | None = None,
 ) -> tuple[dict[str, Any], Trace]:
     """A straight walk of ``n_steps`` at the robot's suggested gait, standing to standing."""
     from hrpstop.robots.registry import get_robot, list_robots
 
     robot = get_robot(list_robots()[0] if robot_name is None else robot_name)
     plan = straight_walk(walk_params_for(robot, n_steps, step_width))
-    summary, trace = run_plan(robot, plan, config)
+    summary, trace = run_plan(robot, plan, config, rrd_path=rrd_path)
     summary["steps"] = n_steps
+    summary["rrd"] = rrd_path
     summary["step_length"] = robot.gait.step_length
     return summary, trace

@@ -122,7 +122,9 @@ class WalkingController:
         for step in plan.steps:
             if step.liftoff_time >= after:
                 self.feet[step.foot].add_swing(
-                    step.liftoff_time, step.landing_time, _pose4(step.target),
+                    step.liftoff_time,
+                    step.landing_time,
+                    _pose4(step.target),
                     self.config.lift_height,
                 )
 

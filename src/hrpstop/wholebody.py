@@ -120,11 +120,13 @@ class WholeBodyIK:
         self.gains = IkGains() if gains is None else gains
         self.q = np.array(q, dtype=float)
         self.mass = float(sum(inertia.mass for inertia in model.inertias))
-        self.foot_frames = {
-            foot.side: model.getFrameId(foot.sole_site) for foot in robot.feet
-        }
-        self._joint_q = np.array([model.joints[model.getJointId(n)].idx_q for n in robot.joint_names])
-        self._joint_v = np.array([model.joints[model.getJointId(n)].idx_v for n in robot.joint_names])
+        self.foot_frames = {foot.side: model.getFrameId(foot.sole_site) for foot in robot.feet}
+        self._joint_q = np.array(
+            [model.joints[model.getJointId(n)].idx_q for n in robot.joint_names]
+        )
+        self._joint_v = np.array(
+            [model.joints[model.getJointId(n)].idx_v for n in robot.joint_names]
+        )
         self._vel_limit = np.asarray(robot.velocity_limits, dtype=float)
         limits = np.asarray(robot.position_limits, dtype=float)
         self._q_low, self._q_high = limits[:, 0], limits[:, 1]
@@ -224,7 +226,8 @@ class WholeBodyIK:
         joints = q_next[self._joint_q]
         clipped = np.clip(joints, self._q_low, self._q_high)
         limited += [
-            self.robot.joint_names[i] for i in np.nonzero(clipped != joints)[0]
+            self.robot.joint_names[i]
+            for i in np.nonzero(clipped != joints)[0]
             if self.robot.joint_names[i] not in limited
         ]
         q_next[self._joint_q] = clipped
@@ -233,8 +236,10 @@ class WholeBodyIK:
             q_next.copy(), v, clipped.copy(), v[self._joint_v].copy(), scale, tuple(limited)
         )
 
-    def converge(self, targets: WholeBodyTargets, dt: float = 0.005, iterations: int = 400) -> float:
-        """Iterate :meth:`solve` on fixed targets (a static solve); return the final CoM error [m]."""
+    def converge(
+        self, targets: WholeBodyTargets, dt: float = 0.005, iterations: int = 400
+    ) -> float:
+        """Iterate :meth:`solve` on fixed targets (a static solve); return the CoM error [m]."""
         for _ in range(iterations):
             self.solve(targets, dt)
         self.update()

@@ -1,0 +1,214 @@
+"""Rerun recordings of MuJoCo trials.
+
+Entity layout (simulation time on the ``sim_time`` timeline):
+
+* ``world/robot/<body>``: each MuJoCo body's pose (``Transform3D``, quaternion **xyzw**
+  converted from MuJoCo's wxyz) with its collision/visual primitives logged once;
+* ``world/com/measured``, ``world/com/reference``: CoM points;
+* ``world/zmp/measured``, ``world/zmp/reference``, ``world/zmp/predicted`` (cart-table);
+* ``world/support_polygon``: the convex hull of the soles in contact;
+* ``world/feet/left``, ``world/feet/right``: the feet targets;
+* ``plots/zmp_x/*``, ``plots/zmp_y/*``: ZMP series and the polygon's extent along the axis;
+* ``events``: text annotations (the stop command, the chosen s1 and T_s1).
+
+The file is written to a temporary name and renamed when closed, so an
+interrupted trial never leaves a half-written ``.rrd`` over a good one.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from hrpstop.robots.mapping import quat_wxyz_to_xyzw
+
+__all__ = ["ENTITIES", "TrialRecorder", "recorded_entities"]
+
+ENTITIES = (
+    "world/com/measured",
+    "world/com/reference",
+    "world/zmp/measured",
+    "world/zmp/reference",
+    "world/zmp/predicted",
+    "world/support_polygon",
+    "world/feet/left",
+    "world/feet/right",
+    "plots/zmp_x/measured",
+    "plots/zmp_x/reference",
+    "plots/zmp_y/measured",
+    "plots/zmp_y/reference",
+    "events",
+)
+
+
+def _blueprint() -> rrb.Blueprint:
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(name="robot", origin="world"),
+            rrb.Vertical(
+                rrb.TimeSeriesView(name="ZMP x [m]", origin="plots/zmp_x"),
+                rrb.TimeSeriesView(name="ZMP y [m]", origin="plots/zmp_y"),
+                rrb.TextLogView(name="events", origin="events"),
+            ),
+        ),
+        collapse_panels=True,
+    )
+
+
+class TrialRecorder:
+    """Logs a trial to ``path`` (an ``.rrd`` file).
+
+    Args:
+        path: Destination file.
+        model: The MuJoCo scene model (bodies and geoms are logged from it).
+        body_every: Log body poses every this many ticks (they dominate the file).
+    """
+
+    def __init__(self, path: str | os.PathLike[str], model: mujoco.MjModel, body_every: int = 4):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._tmp = self.path.with_name(f".{self.path.name}.partial")
+        self.rec = rr.RecordingStream("hrpstop")
+        self.rec.save(self._tmp, default_blueprint=_blueprint())
+        self.model = model
+        self.body_every = body_every
+        self._tick = 0
+        self._bodies = [b for b in range(1, model.nbody)]
+        self._body_paths = {b: f"world/robot/{model.body(b).name or b}" for b in self._bodies}
+        self._log_geoms()
+
+    def _log_geoms(self) -> None:
+        m = self.model
+        for g in range(m.ngeom):
+            b = int(m.geom_bodyid[g])
+            if b == 0:
+                continue
+            path = f"{self._body_paths[b]}/geom_{g}"
+            pos = m.geom_pos[g]
+            quat_xyzw = quat_wxyz_to_xyzw(m.geom_quat[g])
+            size = m.geom_size[g]
+            kind = m.geom_type[g]
+            color = (np.clip(m.geom_rgba[g], 0, 1) * 255).astype(np.uint8)
+            if kind == mujoco.mjtGeom.mjGEOM_BOX:
+                shape = rr.Boxes3D(half_sizes=[size], colors=[color])
+            elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+                shape = rr.Capsules3D(
+                    lengths=[2 * size[1]],
+                    radii=[size[0]],
+                    translations=[[0, 0, -size[1]]],
+                    colors=[color],
+                )
+            elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+                shape = rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], colors=[color])
+            elif kind == mujoco.mjtGeom.mjGEOM_CYLINDER:
+                shape = rr.Capsules3D(
+                    lengths=[2 * size[1]],
+                    radii=[size[0]],
+                    translations=[[0, 0, -size[1]]],
+                    colors=[color],
+                )
+            else:
+                continue
+            self.rec.log(
+                path,
+                rr.Transform3D(translation=pos, quaternion=rr.Quaternion(xyzw=quat_xyzw)),
+                static=True,
+            )
+            self.rec.log(path, shape, static=True)
+
+    def log_tick(
+        self,
+        time: float,
+        data: mujoco.MjData,
+        zmp_measured: np.ndarray,
+        zmp_reference: np.ndarray,
+        zmp_cart: np.ndarray,
+        com_measured: np.ndarray,
+        com_reference: np.ndarray,
+        polygon: np.ndarray,
+        feet_targets: np.ndarray,
+    ) -> None:
+        """Log one control tick (positions in world [m])."""
+        rec = self.rec
+        rec.set_time("sim_time", duration=time)
+        if self._tick % self.body_every == 0:
+            for b in self._bodies:
+                rec.log(
+                    self._body_paths[b],
+                    rr.Transform3D(
+                        translation=data.xpos[b],
+                        quaternion=rr.Quaternion(xyzw=quat_wxyz_to_xyzw(data.xquat[b])),
+                    ),
+                )
+        self._tick += 1
+        z0 = 0.002
+        if np.all(np.isfinite(zmp_measured)):
+            rec.log(
+                "world/zmp/measured",
+                rr.Points3D([[*zmp_measured, z0]], colors=[[230, 60, 40]], radii=0.01),
+            )
+            rec.log("plots/zmp_x/measured", rr.Scalars(zmp_measured[0]))
+            rec.log("plots/zmp_y/measured", rr.Scalars(zmp_measured[1]))
+        rec.log(
+            "world/zmp/reference",
+            rr.Points3D([[*zmp_reference, z0]], colors=[[40, 90, 230]], radii=0.008),
+        )
+        rec.log(
+            "world/zmp/predicted",
+            rr.Points3D([[*zmp_cart, z0]], colors=[[240, 170, 30]], radii=0.006),
+        )
+        rec.log("plots/zmp_x/reference", rr.Scalars(zmp_reference[0]))
+        rec.log("plots/zmp_y/reference", rr.Scalars(zmp_reference[1]))
+        rec.log("plots/zmp_x/predicted", rr.Scalars(zmp_cart[0]))
+        rec.log("plots/zmp_y/predicted", rr.Scalars(zmp_cart[1]))
+        rec.log(
+            "world/com/measured", rr.Points3D([com_measured], colors=[[20, 160, 60]], radii=0.015)
+        )
+        rec.log(
+            "world/com/reference",
+            rr.Points3D([com_reference], colors=[[120, 120, 120]], radii=0.01),
+        )
+        if polygon.shape[0] >= 3:
+            ring = np.vstack([polygon, polygon[:1]])
+            rec.log(
+                "world/support_polygon",
+                rr.LineStrips3D(
+                    [np.column_stack([ring, np.full(len(ring), z0)])], colors=[[30, 30, 30]]
+                ),
+            )
+            rec.log("plots/zmp_x/polygon_min", rr.Scalars(polygon[:, 0].min()))
+            rec.log("plots/zmp_x/polygon_max", rr.Scalars(polygon[:, 0].max()))
+            rec.log("plots/zmp_y/polygon_min", rr.Scalars(polygon[:, 1].min()))
+            rec.log("plots/zmp_y/polygon_max", rr.Scalars(polygon[:, 1].max()))
+        for i, side in enumerate(("left", "right")):
+            rec.log(f"world/feet/{side}", rr.Points3D([feet_targets[i, :3]], radii=0.012))
+
+    def event(self, time: float, text: str) -> None:
+        """Log a text annotation at ``time`` [s]."""
+        self.rec.set_time("sim_time", duration=time)
+        self.rec.log("events", rr.TextLog(text))
+
+    def close(self) -> Path:
+        """Finish the file and move it into place."""
+        self.rec.flush()
+        self.rec.disconnect()
+        os.replace(self._tmp, self.path)
+        return self.path
+
+    def abort(self) -> None:
+        """Drop the partial file."""
+        self.rec.disconnect()
+        self._tmp.unlink(missing_ok=True)
+
+
+def recorded_entities(path: str | os.PathLike[str]) -> set[str]:
+    """Entity paths stored in a recording file."""
+    from rerun.chunk import RrdReader
+
+    schema = RrdReader(str(path)).store().schema()
+    return {p.lstrip("/") for p in schema.entity_paths()}

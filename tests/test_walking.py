@@ -1,0 +1,134 @@
+"""Swing feet, whole-body IK and walking in MuJoCo."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from hrpstop.gait import WalkParams, straight_walk
+from hrpstop.robots import loading
+from hrpstop.robots.registry import get_robot
+from hrpstop.swing import FootTrajectory
+from hrpstop.trial import run_plan, walk_params_for
+from hrpstop.walking import WalkingController, half_sitting_configuration
+from hrpstop.wholebody import WholeBodyIK
+
+
+@pytest.fixture(scope="module")
+def kairo():
+    return get_robot("kairo")
+
+
+@pytest.fixture(scope="module")
+def pin_model(kairo):
+    return loading.pinocchio_model(kairo)
+
+
+def test_nominal_swing_starts_and_lands_at_rest():
+    traj = FootTrajectory(np.array([0.0, 0.1, 0.0, 0.0]))
+    traj.add_swing(1.0, 1.8, np.array([0.4, 0.1, 0.0, 0.2]), height=0.05)
+    for t in (1.0, 1.8):
+        _, rate = traj.sample(t)
+        np.testing.assert_allclose(rate, 0.0, atol=1e-12)
+    mid, _ = traj.sample(1.4)
+    assert mid[2] == pytest.approx(0.05) and mid[0] == pytest.approx(0.2)
+    end, _ = traj.sample(5.0)
+    np.testing.assert_allclose(end, [0.4, 0.1, 0.0, 0.2])
+
+
+def test_replan_keeps_position_and_velocity_continuous():
+    traj = FootTrajectory(np.array([0.0, -0.1, 0.0, 0.0]))
+    traj.add_swing(0.0, 0.8, np.array([0.4, -0.1, 0.0, 0.0]), height=0.04)
+    before_p, before_v = traj.sample(0.3)
+    traj.replan(0.3, 0.6, np.array([0.25, -0.1, 0.0, 0.0]))
+    after_p, after_v = traj.sample(0.3 + 1e-9)
+    np.testing.assert_allclose(after_p, before_p, atol=1e-7)
+    np.testing.assert_allclose(after_v, before_v, atol=1e-6)
+    land, rate = traj.sample(0.6)
+    np.testing.assert_allclose(land, [0.25, -0.1, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(rate, 0.0, atol=1e-12)
+    assert np.all(np.array([traj.sample(t)[0][2] for t in np.linspace(0.3, 0.6, 40)]) >= 0.0)
+
+
+def test_ik_jacobians_match_finite_differences(kairo, pin_model):
+    rng = np.random.default_rng(3)
+    ik = WholeBodyIK(kairo, pin_model, half_sitting_configuration(kairo, pin_model))
+    q0 = pin.integrate(pin_model, ik.q, rng.normal(0, 0.1, pin_model.nv))
+    ik.update(q0)
+    j_com, j_foot = ik.com_jacobian(), ik.foot_jacobian("left")
+    c0, f0 = ik.com(), ik.foot_pose("left").translation.copy()
+    eps = 1e-6
+    for i in rng.choice(pin_model.nv, 8, replace=False):
+        dv = np.zeros(pin_model.nv)
+        dv[i] = eps
+        ik.update(pin.integrate(pin_model, q0, dv))
+        np.testing.assert_allclose((ik.com() - c0) / eps, j_com[:, i], atol=1e-5)
+        np.testing.assert_allclose(
+            (ik.foot_pose("left").translation - f0) / eps, j_foot[:3, i], atol=1e-5
+        )
+
+
+def test_ik_tracks_the_pattern_kinematically(kairo, pin_model):
+    plan = straight_walk(walk_params_for(kairo, 3))
+    wc = WalkingController(kairo, pin_model, plan)
+    worst = 0.0
+    for _ in range(int(plan.end_time / wc.dt)):
+        out = wc.tick()
+        wc.ik.update()
+        worst = max(worst, np.linalg.norm(wc.ik.com() - out.com_target_in_world))
+        for side in ("left", "right"):
+            err = wc.ik.foot_pose(side).translation - out.feet[side].pose_xyz_yaw[:3]
+            worst = max(worst, np.linalg.norm(err))
+    assert worst < 0.01
+
+
+def test_short_walk_in_mujoco_does_not_fall(kairo):
+    plan = straight_walk(walk_params_for(kairo, 3))
+    summary, trace = run_plan(kairo, plan)
+    assert not summary["fell"], summary["fall_reason"]
+    end = plan.feet_before_step(len(plan.steps))
+    assert summary["distance"] == pytest.approx(0.6, abs=0.02)
+    com = trace.arrays()["com_measured"][-1]
+    assert abs(com[0] - end["left"].x) < 0.02
+    # Open loop, no stabilizer: the measured ZMP touches the sole edge at lift-off
+    # (about -0.2 mm); this bound fails if it really leaves the polygon.
+    assert summary["min_support_margin"] > -0.002
+
+
+def test_a_walk_that_cannot_work_falls(kairo):
+    # Same controller, an impossible gait: 0.5 m steps in 0.3 s. The fall detector must fire.
+    params = WalkParams(
+        step_length=0.5,
+        single_support=0.3,
+        double_support=0.05,
+        step_width=kairo.gait.step_width,
+        n_steps=4,
+    )
+    summary, _ = run_plan(kairo, straight_walk(params))
+    assert summary["fell"]
+
+
+def test_walk_is_deterministic(kairo):
+    plan = straight_walk(walk_params_for(kairo, 1))
+    _, a = run_plan(kairo, plan, duration=1.5)
+    _, b = run_plan(kairo, plan, duration=1.5)
+    assert np.array_equal(np.asarray(a.qpos), np.asarray(b.qpos))
+
+
+def test_recording_holds_the_trial_entities(kairo, tmp_path):
+    from hrpstop.recording import recorded_entities
+
+    path = tmp_path / "walk.rrd"
+    run_plan(kairo, straight_walk(walk_params_for(kairo, 1)), duration=1.0, rrd_path=str(path))
+    entities = recorded_entities(path)
+    for name in (
+        "world/zmp/measured",
+        "world/zmp/reference",
+        "world/zmp/predicted",
+        "world/support_polygon",
+        "world/com/measured",
+        "world/feet/left",
+        "plots/zmp_x/measured",
+        "world/robot/waist",
+    ):
+        assert name in entities
+    assert not list(tmp_path.glob(".*partial"))
