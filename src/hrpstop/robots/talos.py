@@ -131,7 +131,7 @@ def talos_config() -> HumanoidUrdfConfig:
         half_sitting=half_sitting,
         locked_joints=locked,
         servo_classes=(
-            ServoClass("leg_", kp=9000.0, kv=450.0),
+            ServoClass("leg_", kp=45000.0, kv=1200.0),
             ServoClass("torso_", kp=6000.0, kv=300.0),
             ServoClass("head_", kp=300.0, kv=6.0),
             ServoClass("arm_", kp=1500.0, kv=30.0),
