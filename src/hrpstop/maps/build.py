@@ -280,7 +280,7 @@ class MapBuilder:
                 progress(i + 1, n_tc)
         x_lo[~valid] = np.nan
         x_hi[~valid] = np.nan
-        s1 = grid.s1_min + np.arange(grid.n_s1) * grid.s1_step
+        s1 = grid.s1_values()
         support = self.walk.plan.steps[self.walk.command_step].foot
         cmap = CriteriaMap(
             config=cfg,

@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from hrpstop.errors import ConfigError, check_finite, check_positive
 from hrpstop.gait import WalkParams
 from hrpstop.preview import PreviewParams
@@ -99,6 +101,10 @@ class GridSpec:
     def n_ts1(self) -> int:
         """Number of T_s1 values per t_c."""
         return self._count(0.0, self.ts1_span, self.ts1_step)
+
+    def s1_values(self) -> np.ndarray:
+        """The s1 grid [m], (n_s1,), rounded to 1e-12 m so that 0.088 prints as 0.088."""
+        return np.round(self.s1_min + np.arange(self.n_s1) * self.s1_step, 12)
 
     @property
     def n_cells(self) -> int:

@@ -116,8 +116,7 @@ class OnlineCriteria:
         self.config = MapConfig() if config is None else config
         self.table = response_table(self.config.controller, self.config.horizon_ticks)
         self.leads = np.array(self.config.lead_ticks)
-        g = self.config.grid
-        self.s1_grid = g.s1_min + np.arange(g.n_s1) * g.s1_step
+        self.s1_grid = self.config.grid.s1_values()
         self._cache: dict[StopGeometry, _Prepared] = {}
 
     def _prepared(self, geometry: StopGeometry) -> _Prepared:
