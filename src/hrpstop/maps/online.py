@@ -93,7 +93,7 @@ class _Prepared:
 def _cut(envelope: np.ndarray, threshold: float) -> tuple[int, float]:
     """First tick after which ``envelope`` stays <= ``threshold``, and its max after it."""
     tail = _suffix_max_abs(envelope)  # (len + 1,)
-    cut = int(np.argmax(tail <= threshold))
+    cut = max(1, int(np.argmax(tail <= threshold)))  # keep a tick: reductions need one
     return cut, float(tail[cut])
 
 
