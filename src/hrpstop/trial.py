@@ -41,6 +41,7 @@ class Trace:
     polygons: list[np.ndarray] = field(default_factory=list)
     feet_targets: list[np.ndarray] = field(default_factory=list)  # (2, 4) per tick
     qpos: list[np.ndarray] = field(default_factory=list)
+    events: list[tuple[float, str]] = field(default_factory=list)  # (time [s], text)
     limited_ticks: int = 0
 
     def add(self, out: TickOutput, meas: Measurement, qpos: np.ndarray) -> None:
@@ -91,7 +92,7 @@ def run_plan(
     robot: RobotDescription,
     plan: FootstepPlan,
     config: WalkingConfig | None = None,
-    on_tick: Callable[[WalkingController, TickOutput, Measurement], None] | None = None,
+    on_tick: Callable[[WalkingController, TickOutput, Measurement], str | None] | None = None,
     duration: float | None = None,
     rrd_path: str | None = None,
 ) -> tuple[dict[str, Any], Trace]:
@@ -101,7 +102,8 @@ def run_plan(
         robot: The robot.
         plan: The plan (its clock starts after a short settle under servo control).
         config: Walking-controller parameters.
-        on_tick: Called after every tick (e.g. to inject a stop command).
+        on_tick: Called after every tick (e.g. to inject a stop command); a string it
+            returns is recorded as an event (``trace.events`` and the Rerun ``events`` log).
         duration: Simulated time after the settle [s]; default until the plan's end
             plus :data:`REST_AFTER`.
         rrd_path: Write a Rerun recording of the run there.
@@ -142,7 +144,11 @@ def run_plan(
                     trace.feet_targets[-1],
                 )
             if on_tick is not None:
-                on_tick(controller, out, meas)
+                event = on_tick(controller, out, meas)
+                if event:
+                    trace.events.append((out.time, event))
+                    if recorder is not None:
+                        recorder.event(out.time, event)
             if meas.fell:
                 fell, reason, fall_time = True, meas.fall_reason, out.time
                 if recorder is not None:

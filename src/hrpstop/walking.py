@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from hrpstop.errors import ConfigError, check_positive
-from hrpstop.gait import FootPose, FootstepPlan, Phase
+from hrpstop.gait import FootPose, FootstepPlan, Phase, Step
 from hrpstop.pattern import PatternGenerator, PatternSample
 from hrpstop.preview import PreviewGains, PreviewParams
 from hrpstop.robots.description import RobotDescription
@@ -116,6 +116,15 @@ class WalkingController:
         self.generator = PatternGenerator(self.gains, plan.zmp_reference(), mid)
         self.feet = {side: FootTrajectory(start[side]) for side in ("left", "right")}
         self._add_swings(plan, after=-np.inf)
+        self._leg_columns = {}
+        vel = dict(zip(robot.joint_names, robot.velocity_limits, strict=True))
+        for foot in robot.feet:
+            joint = model.frames[model.getFrameId(foot.sole_site)].parentJoint
+            chain = [j for j in model.supports[joint] if j > 1]  # skip universe and base
+            self._leg_columns[foot.side] = (
+                np.array([model.joints[j].idx_v for j in chain]),
+                np.array([vel[model.names[j]] for j in chain]),
+            )
 
     # ---- plan ------------------------------------------------------------------------------
     def _add_swings(self, plan: FootstepPlan, after: float) -> None:
@@ -142,10 +151,7 @@ class WalkingController:
         self.generator.replace_reference(plan.zmp_reference())
         replanned: dict[str, CubicSegment] = {}
         for side, traj in self.feet.items():
-            current = next(
-                (s for s in plan.steps if s.foot == side and s.liftoff_time < t < s.landing_time),
-                None,
-            )
+            current = self._swinging_step(plan, side, t)
             if current is not None and traj.is_swinging(t):
                 replanned[side] = traj.replan(t, current.landing_time, _pose4(current.target))
             else:
@@ -153,6 +159,40 @@ class WalkingController:
         self._add_swings(plan, after=t)
         self.plan = plan
         return replanned
+
+    def _swinging_step(self, plan: FootstepPlan, side: str, t: float) -> Step | None:
+        return next(
+            (s for s in plan.steps if s.foot == side and s.liftoff_time < t < s.landing_time), None
+        )
+
+    def replan_speed_ratio(self, plan: FootstepPlan, n_samples: int = 20) -> float:
+        """Joint-speed need of re-planning the swing foot to ``plan``, without installing it.
+
+        For a foot in mid-swing whose landing would change, the cubic re-plan from its
+        current position and velocity is sampled; each sampled foot velocity is mapped
+        to the swing leg's joint rates with the leg Jacobian at the current
+        configuration (the base taken as still). The result is the largest ratio of a
+        joint rate to its velocity limit: above 1 the re-planned step cannot be
+        executed within the limits (paper Sec. III-A: "the joint angular velocity of
+        the swing leg goes over the limit"). 0 when no foot is in the air.
+        """
+        t = self.generator.time
+        worst = 0.0
+        self.ik.update()
+        for side, traj in self.feet.items():
+            step = self._swinging_step(plan, side, t)
+            if step is None or not traj.is_swinging(t):
+                continue
+            p0, v0 = traj.sample(t)
+            seg = CubicSegment(p0, v0, _pose4(step.target), t, step.landing_time)
+            cols, limits = self._leg_columns[side]
+            jac = self.ik.foot_jacobian(side)[:, cols]
+            for tt in np.linspace(t, step.landing_time, n_samples):
+                _, rate = seg.sample(tt)
+                twist = np.array([rate[0], rate[1], rate[2], 0.0, 0.0, rate[3]])
+                qdot = np.linalg.lstsq(jac, twist, rcond=None)[0]
+                worst = max(worst, float(np.max(np.abs(qdot) / limits)))
+        return worst
 
     def phase(self) -> Phase:
         """The plan's phase at the current time."""
