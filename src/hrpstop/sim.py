@@ -62,6 +62,8 @@ class Simulator:
         robot: The robot description.
         control_dt: Control period [s]; a whole number of physics steps.
         fall: Fall criteria.
+        model: A scene model of this robot to use instead of the default scene
+            (e.g. with obstacles or sensors added); it must hold the same robot.
     """
 
     def __init__(
@@ -69,9 +71,10 @@ class Simulator:
         robot: RobotDescription,
         control_dt: float = 0.005,
         fall: FallCriteria | None = None,
+        model: mujoco.MjModel | None = None,
     ) -> None:
         self.robot = robot
-        self.model = loading.mujoco_model(robot)
+        self.model = loading.mujoco_model(robot) if model is None else model
         self.data = mujoco.MjData(self.model)
         self.mapping = loading.joint_mapping(robot)
         self.sensing = FeetSensing.from_model(self.model)
