@@ -9,7 +9,7 @@ from hrpstop.robots import loading
 from hrpstop.robots.registry import get_robot
 from hrpstop.swing import FootTrajectory
 from hrpstop.trial import run_plan, walk_params_for
-from hrpstop.walking import WalkingController, half_sitting_configuration
+from hrpstop.walking import WalkingConfig, WalkingController, half_sitting_configuration
 from hrpstop.wholebody import WholeBodyIK
 
 
@@ -81,16 +81,25 @@ def test_ik_tracks_the_pattern_kinematically(kairo, pin_model):
     assert worst < 0.01
 
 
-def test_short_walk_in_mujoco_does_not_fall(kairo):
+def test_short_walk_in_mujoco_does_not_fall_and_keeps_the_zmp_inside(kairo):
     plan = straight_walk(walk_params_for(kairo, 3))
     summary, trace = run_plan(kairo, plan)
+    assert summary["stabilizer"]
     assert not summary["fell"], summary["fall_reason"]
     end = plan.feet_before_step(len(plan.steps))
     assert summary["distance"] == pytest.approx(0.6, abs=0.02)
     com = trace.arrays()["com_measured"][-1]
     assert abs(com[0] - end["left"].x) < 0.02
-    # Open loop, no stabilizer: the measured ZMP touches the sole edge at lift-off
-    # (about -0.2 mm); this bound fails if it really leaves the polygon.
+    assert summary["min_support_margin"] > 0.0
+
+
+def test_open_loop_walk_does_not_fall(kairo):
+    # Without the stabilizer the robot still walks, but the measured ZMP touches the
+    # sole edge at lift-off (about -0.2 mm); the bound fails if it really leaves it.
+    plan = straight_walk(walk_params_for(kairo, 3))
+    summary, _ = run_plan(kairo, plan, WalkingConfig(stabilizer=False))
+    assert not summary["stabilizer"]
+    assert not summary["fell"], summary["fall_reason"]
     assert summary["min_support_margin"] > -0.002
 
 

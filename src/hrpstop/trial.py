@@ -130,6 +130,7 @@ def run_plan(
             out = controller.tick()
             sim.step(out.ik.joint_angles, out.ik.joint_velocities)
             meas = sim.measure()
+            controller.feedback(meas)
             trace.add(out, meas, sim.data.qpos)
             if recorder is not None:
                 recorder.log_tick(
@@ -176,6 +177,7 @@ def run_plan(
         "simulated_time": float(len(trace.time) * controller.dt),
         "realtime_factor": float(len(trace.time) * controller.dt / wall),
         "ik_limited_ticks": trace.limited_ticks,
+        "stabilizer": controller.stabilizer is not None,
         "com_height": controller.com_height,
     }
     return summary, trace

@@ -20,6 +20,7 @@ from hrpstop.gait import FootPose, FootstepPlan, Phase, Step
 from hrpstop.pattern import PatternGenerator, PatternSample
 from hrpstop.preview import PreviewGains, PreviewParams
 from hrpstop.robots.description import RobotDescription
+from hrpstop.sim import Measurement
 from hrpstop.swing import CubicSegment, FootTrajectory
 from hrpstop.wholebody import FootTarget, IkGains, IkResult, WholeBodyIK, WholeBodyTargets
 
@@ -35,6 +36,8 @@ class WalkingConfig:
     preview_time: float = 1.6  # [s]
     qe: float = 1.0
     r: float = 1e-6
+    stabilizer: bool = True  # close the force-split loop (and optional DCM / ankle loops)
+    stabilizer_gains: object | None = None  # hrpstop.stabilizer.StabilizerGains; None: defaults
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)
@@ -116,6 +119,16 @@ class WalkingController:
         self.generator = PatternGenerator(self.gains, plan.zmp_reference(), mid)
         self.feet = {side: FootTrajectory(start[side]) for side in ("left", "right")}
         self._add_swings(plan, after=-np.inf)
+        self.stabilizer = None
+        if self.config.stabilizer:
+            from hrpstop.stabilizer import Stabilizer
+
+            self.stabilizer = Stabilizer(
+                robot.sole, self.gains.params.omega, robot.mass, self.dt,
+                self.config.stabilizer_gains,
+            )
+        self._corrections: dict = {}
+        self._last_out: TickOutput | None = None
         self._leg_columns = {}
         vel = dict(zip(robot.joint_names, robot.velocity_limits, strict=True))
         for foot in robot.feet:
@@ -206,10 +219,53 @@ class WalkingController:
         feet = {}
         for side, traj in self.feet.items():
             pose, rate = traj.sample(t)
-            feet[side] = FootTarget(pose, rate)
+            corr = self._corrections.get(side)
+            if corr is not None:
+                pose = pose.copy()
+                pose[2] += corr.dz
+                feet[side] = FootTarget(pose, rate, (corr.roll, corr.pitch))
+            else:
+                feet[side] = FootTarget(pose, rate)
         com = np.array([sample.com_in_world[0], sample.com_in_world[1], self.com_height])
         com_vel = np.array([*sample.com_velocity_in_world, 0.0])
         yaw = 0.5 * (feet["left"].pose_xyz_yaw[3] + feet["right"].pose_xyz_yaw[3])
         targets = WholeBodyTargets(com, com_vel, feet, yaw)
         result = self.ik.solve(targets, self.dt)
-        return TickOutput(t, sample, com, feet, result)
+        self._last_out = TickOutput(t, sample, com, feet, result)
+        return self._last_out
+
+    def feedback(self, meas: Measurement) -> None:
+        """Hand the latest measurement to the stabilizer (no-op when it is off)."""
+        if self.stabilizer is None or self._last_out is None:
+            return
+        out = self._last_out
+        t = out.time
+        self._corrections = self.stabilizer.update(
+            meas,
+            out.pattern.zmp_ref_in_world,
+            out.pattern.com_in_world,
+            out.pattern.com_velocity_in_world,
+            {s: self.feet[s].sample(t)[0][[0, 1, 3]] for s in self.feet},
+            {s: self.feet[s].is_swinging(t) for s in self.feet},
+        )
+
+    # ---- snapshots (sweeps restart trials from a saved tick) -----------------------------
+    def snapshot(self) -> dict:
+        """A copy of the controller's whole mutable state, for a later :meth:`restore`.
+
+        Everything the controller owns is deep-copied (pattern generator, feet
+        trajectories, IK configuration, plan, stabilizer state); the robot, the
+        Pinocchio model and data and the preview gains are shared, not copied: they
+        are read-only, or (the Pinocchio data) recomputed at every use.
+        """
+        import copy
+
+        shared = (self.robot, self.ik.model, self.ik.data, self.gains)
+        return copy.deepcopy(self.__dict__, {id(o): o for o in shared})
+
+    def restore(self, snap: dict) -> None:
+        """Return to the state of a :meth:`snapshot` (the snapshot stays usable)."""
+        import copy
+
+        shared = (self.robot, self.ik.model, self.ik.data, self.gains)
+        self.__dict__.update(copy.deepcopy(snap, {id(o): o for o in shared}))

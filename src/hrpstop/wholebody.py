@@ -57,10 +57,15 @@ class IkGains:
 
 @dataclass(frozen=True)
 class FootTarget:
-    """Where a sole frame should be: (x, y, z, yaw) and its rate, in world."""
+    """Where a sole frame should be: (x, y, z, yaw) and its rate, in world.
+
+    ``roll_pitch`` tilts the sole about its own x and y axes (the stabilizer's
+    ankle compliance); the walking pattern itself keeps the soles flat.
+    """
 
     pose_xyz_yaw: np.ndarray  # (4,) [m, m, m, rad]
     rate_xyz_yaw: np.ndarray  # (4,) [m/s, m/s, m/s, rad/s]
+    roll_pitch: tuple[float, float] = (0.0, 0.0)  # [rad] about the sole's x, then y
 
 
 @dataclass(frozen=True)
@@ -180,6 +185,9 @@ class WholeBodyIK:
         for side, target in targets.feet.items():
             pose = self.foot_pose(side)
             rot_ref = _yaw_rotation(float(target.pose_xyz_yaw[3]))
+            if target.roll_pitch != (0.0, 0.0):
+                roll, pitch = target.roll_pitch
+                rot_ref = rot_ref @ pin.rpy.rpyToMatrix(roll, pitch, 0.0)
             pos_err = target.pose_xyz_yaw[:3] - pose.translation
             rot_err = pose.rotation @ pin.log3(pose.rotation.T @ rot_ref)  # in world
             twist = np.concatenate(

@@ -7,7 +7,7 @@ import argparse
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``walk`` command."""
-    p = subparsers.add_parser("walk", help="straight walk in MuJoCo (no stabilizer)")
+    p = subparsers.add_parser("walk", help="straight walk in MuJoCo, standing to standing")
     p.add_argument("--steps", type=int, default=10, help="number of full steps (default 10)")
     p.add_argument("--robot", default=None, help="robot name (default: the default robot)")
     p.add_argument(
@@ -16,6 +16,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="lateral distance between the feet [m] (default: the robot's)",
     )
+    p.add_argument("--no-stabilizer", action="store_true", help="open loop: no stabilizer")
     p.add_argument("--rrd", default=None, help="write a Rerun recording to this path")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_run)
@@ -25,10 +26,14 @@ def _run(args: argparse.Namespace) -> int:
     from hrpstop.cli._common import emit_json
     from hrpstop.errors import ConfigError
     from hrpstop.trial import run_walk
+    from hrpstop.walking import WalkingConfig
 
     if args.steps < 1 or args.steps > 100:
         raise ConfigError(f"--steps={args.steps}; valid: 1..100")
-    summary, _ = run_walk(args.robot, args.steps, step_width=args.step_width, rrd_path=args.rrd)
+    config = WalkingConfig(stabilizer=not args.no_stabilizer)
+    summary, _ = run_walk(
+        args.robot, args.steps, config=config, step_width=args.step_width, rrd_path=args.rrd
+    )
     if args.json:
         emit_json(summary)
     else:

@@ -1,0 +1,77 @@
+"""The stabilizer's loops move the feet in the right direction."""
+
+import numpy as np
+import pytest
+
+from hrpstop import ConfigError
+from hrpstop.robots.description import SoleGeometry
+from hrpstop.sim import Measurement
+from hrpstop.stabilizer import Stabilizer, StabilizerGains
+
+
+def _meas(
+    fz_left: float, fz_right: float, cop_left=(0.0, 0.1), cop_right=(0.0, -0.1)
+) -> Measurement:
+    return Measurement(
+        time=0.0,
+        zmp_in_world=np.zeros(2),
+        foot_zmp_in_world=np.array([cop_left, cop_right]),
+        normal_force=np.array([fz_left, fz_right]),
+        in_contact=np.array([True, True]),
+        support_polygon_in_world=np.zeros((4, 2)),
+        support_margin=0.05,
+        com_in_world=np.array([0.0, 0.0, 0.77]),
+        base_position_in_world=np.zeros(3),
+        base_tilt=0.0,
+        fell=False,
+        fall_reason=None,
+    )
+
+
+FEET = {"left": np.array([0.0, 0.1, 0.0]), "right": np.array([0.0, -0.1, 0.0])}
+SOLE = SoleGeometry(0.2172, 0.138, 0.059)
+
+
+def test_force_split_lowers_the_foot_that_should_carry_more():
+    st = Stabilizer(SOLE, omega=3.5, mass=58.0, dt=0.005)
+    # Reference ZMP on the left foot, but the right foot carries everything.
+    for _ in range(20):
+        corr = st.update(
+            _meas(50.0, 520.0),
+            np.array([0.0, 0.1]),
+            np.zeros(2),
+            np.zeros(2),
+            FEET,
+            {"left": False, "right": False},
+        )
+    assert corr["left"].dz < 0 < corr["right"].dz
+    # Balanced load at the midpoint: the offset leaks back towards zero.
+    before = abs(st.dz)
+    for _ in range(200):
+        st.update(
+            _meas(285.0, 285.0),
+            np.zeros(2),
+            np.zeros(2),
+            np.zeros(2),
+            FEET,
+            {"left": False, "right": False},
+        )
+    assert abs(st.dz) < 0.2 * before
+
+
+def test_ankle_loop_lifts_the_toe_when_the_cop_is_at_the_toe():
+    st = Stabilizer(SOLE, omega=3.5, mass=58.0, dt=0.005, gains=StabilizerGains(cop=5.0))
+    meas = _meas(570.0, 0.0, cop_left=(0.12, 0.1))
+    meas = Measurement(**{**meas.__dict__, "in_contact": np.array([True, False])})
+    corr = st.update(
+        meas, np.array([0.0, 0.1]), np.zeros(2), np.zeros(2), FEET, {"left": False, "right": True}
+    )
+    assert corr["left"].pitch < 0  # toe up
+    assert corr["right"].pitch == 0.0
+
+
+def test_bad_gains():
+    with pytest.raises(ConfigError, match="cop"):
+        StabilizerGains(cop=-1.0)
+    with pytest.raises(ConfigError, match="max_dz"):
+        StabilizerGains(max_dz=0.0)
