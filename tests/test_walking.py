@@ -141,3 +141,19 @@ def test_recording_holds_the_trial_entities(kairo, tmp_path):
     ):
         assert name in entities
     assert not list(tmp_path.glob(".*partial"))
+
+
+def test_replan_speed_ratio_flags_a_late_short_step(kairo, pin_model):
+    plan = straight_walk(walk_params_for(kairo, 5))
+    wc = WalkingController(kairo, pin_model, plan)
+    t_cmd = plan.time_at(3, 0.7)  # 0.1 s before the planned landing
+    while wc.generator.time < t_cmd:
+        wc.tick()
+    same = wc.replan_speed_ratio(plan.with_stop(3, 0.2, 0.8))
+    back = wc.replan_speed_ratio(plan.with_stop(3, -0.1, 0.75))
+    assert same < 1.0 < back
+    # early in the swing the same back step is within the limits
+    wc2 = WalkingController(kairo, pin_model, plan)
+    while wc2.generator.time < plan.time_at(3, 0.1):
+        wc2.tick()
+    assert wc2.replan_speed_ratio(plan.with_stop(3, -0.1, 0.9)) < 1.0
