@@ -22,7 +22,15 @@ stabilizer closes three loops on the measured state, each tick:
    (measured with ``cop`` = ±3, ±6, ±8 rad/(m s), with and without DCM feedback).
    Only loop 2 (with the split taken from loop 1) is active by default.
 
-The corrections are offsets on the feet targets of the whole-body IK.
+4. **State feedback** pulls the pattern generator's cart state toward the
+   measured CoM position and (filtered) velocity by a fraction ``state_feedback``
+   per tick (its previous state moves with it, so only eq. (1)'s error terms
+   react). The preview controller then replans the CoM from where the robot
+   really is. With 0.01 kairo survives 20 N s forward and 15 N s lateral waist
+   pushes in single support that topple it without (it falls at 10 N s); with
+   0.05 the loop is unstable.
+
+The corrections of loops 2-3 are offsets on the feet targets of the whole-body IK.
 """
 
 from __future__ import annotations
@@ -49,10 +57,16 @@ class StabilizerGains:
     force: float = 2e-5  # [m] / ([N] [s]) foot height rate per force-split error
     force_leak: float = 0.3  # [s]
     max_dz: float = 0.02  # [m]
+    state_feedback: float = 0.01  # [1] per tick: blend of the measured CoM state into the cart's
+    velocity_filter: float = 0.2  # [1] low-pass factor of the measured CoM velocity
 
     def __post_init__(self) -> None:
         for key in ("cop_leak", "max_tilt", "force", "force_leak", "max_dz"):
             check_positive(key, getattr(self, key))
+        if not 0.0 <= self.state_feedback <= 1.0:
+            raise ConfigError(f"state_feedback={self.state_feedback}; valid: [0, 1]")
+        if not 0.0 < self.velocity_filter <= 1.0:
+            raise ConfigError(f"velocity_filter={self.velocity_filter}; valid: (0, 1]")
         if not self.cop >= 0:
             raise ConfigError(f"cop={self.cop} must be >= 0")
 
@@ -93,6 +107,7 @@ class Stabilizer:
         self.tilt = {"left": np.zeros(2), "right": np.zeros(2)}  # (roll, pitch) [rad]
         self.dz = 0.0  # z_left - z_right offset [m]
         self._last_com: np.ndarray | None = None
+        self.com_velocity = np.zeros(2)  # filtered measured CoM velocity [m/s]
         self.desired_zmp = np.zeros(2)
 
     def _clip_into_sole(self, point_in_sole: np.ndarray, margin: float = 0.01) -> np.ndarray:
@@ -123,8 +138,11 @@ class Stabilizer:
         """
         g = self.gains
         com = meas.com_in_world[:2]
-        vel = np.zeros(2) if self._last_com is None else (com - self._last_com) / self.dt
+        raw = np.zeros(2) if self._last_com is None else (com - self._last_com) / self.dt
         self._last_com = com.copy()
+        a = g.velocity_filter
+        self.com_velocity = raw if self._last_com is None else a * raw + (1 - a) * self.com_velocity
+        vel = self.com_velocity
         dcm_err = (com + vel / self.omega) - (com_ref + com_vel_ref / self.omega)
         p_d = zmp_ref + g.dcm * dcm_err
         self.desired_zmp = p_d

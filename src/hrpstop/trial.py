@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from hrpstop.disturbances import Disturbance, DisturbanceState
 from hrpstop.gait import FootstepPlan, WalkParams, straight_walk
 from hrpstop.robots import loading
 from hrpstop.robots.description import RobotDescription
@@ -95,6 +96,8 @@ def run_plan(
     on_tick: Callable[[WalkingController, TickOutput, Measurement], str | None] | None = None,
     duration: float | None = None,
     rrd_path: str | None = None,
+    disturbance: Disturbance | None = None,
+    push_reference_time: float = 0.0,
 ) -> tuple[dict[str, Any], Trace]:
     """Walk ``plan`` in MuJoCo; return a summary and the per-tick trace.
 
@@ -107,11 +110,23 @@ def run_plan(
         duration: Simulated time after the settle [s]; default until the plan's end
             plus :data:`REST_AFTER`.
         rrd_path: Write a Rerun recording of the run there.
+        disturbance: Pushes, model error, sensor noise/delay and floor changes. The
+            controller sees the noisy, delayed measurement; the summary and the
+            trace report the true one.
+        push_reference_time: Plan time [s] the push timing counts from (e.g. the
+            stop command).
     """
     pin_model = loading.pinocchio_model(robot)
     controller = WalkingController(robot, pin_model, plan, config)
-    sim = Simulator(robot, control_dt=controller.dt)
+    model = None
+    if disturbance is not None and disturbance.changes_model:
+        model = disturbance.scene_model(robot)
+    sim = Simulator(robot, control_dt=controller.dt, model=model)
     sim.reset(controller.initial_q)
+    disturbed = None
+    if disturbance is not None:
+        disturbed = DisturbanceState(disturbance, sim.model.body(robot.base_body).id, controller.dt)
+        disturbed.reference_time = push_reference_time
     hold = controller.ik.joint_angles()
     for _ in range(round(SETTLE_TIME / controller.dt)):
         sim.step(hold)
@@ -128,9 +143,11 @@ def run_plan(
     try:
         for _ in range(n_ticks):
             out = controller.tick()
+            if disturbed is not None:
+                disturbed.apply_forces(sim.data, out.time - controller.dt, controller.dt)
             sim.step(out.ik.joint_angles, out.ik.joint_velocities)
             meas = sim.measure()
-            controller.feedback(meas)
+            controller.feedback(meas if disturbed is None else disturbed.filter(meas))
             trace.add(out, meas, sim.data.qpos)
             if recorder is not None:
                 recorder.log_tick(
@@ -178,6 +195,7 @@ def run_plan(
         "realtime_factor": float(len(trace.time) * controller.dt / wall),
         "ik_limited_ticks": trace.limited_ticks,
         "stabilizer": controller.stabilizer is not None,
+        "disturbance": None if disturbance is None else disturbance.to_dict(),
         "com_height": controller.com_height,
     }
     return summary, trace

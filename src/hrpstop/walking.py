@@ -248,6 +248,16 @@ class WalkingController:
             {s: self.feet[s].sample(t)[0][[0, 1, 3]] for s in self.feet},
             {s: self.feet[s].is_swinging(t) for s in self.feet},
         )
+        blend = self.stabilizer.gains.state_feedback
+        if blend > 0:
+            # Pull the cart toward the measured CoM state; prev_state moves with it so
+            # that the controller's Δx is unchanged and only the error terms react.
+            c = self.generator.controller
+            corr = np.zeros_like(c.state)
+            corr[0] = blend * (meas.com_in_world[:2] - c.state[0])
+            corr[1] = blend * (self.stabilizer.com_velocity - c.state[1])
+            c.state = c.state + corr
+            c.prev_state = c.prev_state + corr
 
     # ---- snapshots (sweeps restart trials from a saved tick) -----------------------------
     def snapshot(self) -> dict:

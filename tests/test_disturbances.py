@@ -1,0 +1,71 @@
+"""Disturbances: parsing, what they change in the simulated robot, and push recovery in MuJoCo."""
+
+import numpy as np
+import pytest
+
+from hrpstop import ConfigError
+from hrpstop.disturbances import Disturbance, parse_disturbance
+from hrpstop.gait import straight_walk
+from hrpstop.robots.registry import get_robot
+from hrpstop.stabilizer import StabilizerGains
+from hrpstop.trial import run_plan, walk_params_for
+from hrpstop.walking import WalkingConfig
+
+
+@pytest.fixture(scope="module")
+def kairo():
+    return get_robot("kairo")
+
+
+def test_parse_round_trip():
+    d = parse_disturbance("push=12.5, push_dir=1.57,push_time=0.2,friction=0.6,seed=3")
+    assert d.push == 12.5 and d.push_dir == 1.57 and d.friction == 0.6 and d.seed == 3
+    assert parse_disturbance("") == Disturbance()
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("push", "key=value"),
+        ("shove=3", "unknown disturbance key"),
+        ("push=abc", "not a number"),
+        ("push=-1", "valid range"),
+        ("friction=5", "valid range"),
+        ("ft_delay=nan", "finite"),
+    ],
+)
+def test_malformed_specs_raise(text, match):
+    with pytest.raises(ConfigError, match=match):
+        parse_disturbance(text)
+
+
+def test_model_error_and_floor_change_the_simulated_scene(kairo):
+    from hrpstop.robots.loading import mujoco_model
+
+    nominal = mujoco_model(kairo)
+    heavy = Disturbance(mass_error=0.1, friction=0.5).scene_model(kairo)
+    assert heavy.body_mass[1:].sum() == pytest.approx(1.1 * nominal.body_mass[1:].sum())
+    assert nominal.body_mass[1:].sum() == pytest.approx(kairo.mass)  # the cached model is untouched
+    tilted = Disturbance(floor_tilt=0.05).scene_model(kairo)
+    assert tilted.ngeom == nominal.ngeom
+    stepped = Disturbance(step_height=0.01).scene_model(kairo)
+    assert stepped.ngeom == nominal.ngeom + 1
+
+
+def test_push_recovery_needs_the_state_feedback(kairo):
+    plan = straight_walk(walk_params_for(kairo, 3))
+    push = parse_disturbance("push=12,push_time=0.0")
+    closed, _ = run_plan(kairo, plan, disturbance=push, push_reference_time=2.0)
+    assert not closed["fell"], closed["fall_reason"]
+    assert closed["disturbance"]["push"] == 12.0
+    open_loop = WalkingConfig(stabilizer_gains=StabilizerGains(state_feedback=0.0))
+    fallen, _ = run_plan(kairo, plan, open_loop, disturbance=push, push_reference_time=2.0)
+    assert fallen["fell"]
+
+
+def test_sensor_noise_is_seeded(kairo):
+    plan = straight_walk(walk_params_for(kairo, 1))
+    d = parse_disturbance("ft_noise=10,ft_delay=0.01,seed=7")
+    _, a = run_plan(kairo, plan, disturbance=d, duration=1.0)
+    _, b = run_plan(kairo, plan, disturbance=d, duration=1.0)
+    assert np.array_equal(np.asarray(a.qpos), np.asarray(b.qpos))
