@@ -1,32 +1,80 @@
 """Emergent stops in MuJoCo: no fall, and shorter than finishing the step where allowed."""
 
+import math
+
 import pytest
 
-from hrpstop import ConfigError
-from hrpstop.stop_trial import run_stop_trial
+from hrpstop import ConfigError, PlanError
+from hrpstop.stopping import run_stop_trial
+
+T_F = 0.265  # [s] kairo's limit time from its map (max(T_s1) before, min(T_s1) after)
 
 
-@pytest.mark.parametrize("tc", [0.1, 0.3, 0.6])
-def test_online_stop_in_single_support_does_not_fall_and_beats_finish_step(tc):
-    online = run_stop_trial(tc, step=3, method="online", n_steps=6)
-    naive = run_stop_trial(tc, step=3, method="finish-step", n_steps=6)
-    assert not online["fell"], online["fall_reason"]
+@pytest.fixture(scope="module")
+def finish():
+    cache = {}
+
+    def get(tc):
+        if tc not in cache:
+            cache[tc] = run_stop_trial(tc, step=3, method="finish-step", n_steps=6)
+        return cache[tc]
+
+    return get
+
+
+@pytest.mark.parametrize("tc", [0.05, T_F - 0.02, T_F + 0.02, 0.7])
+def test_map3d_stop_in_single_support_does_not_fall_and_beats_finish_step(tc, finish):
+    out = run_stop_trial(tc, step=3, method="map3d", n_steps=6)
+    naive = finish(tc)
+    assert out["phase"] == "single" and naive["phase"] == "single"
+    assert not out["fell"], out["fall_reason"]
     assert not naive["fell"], naive["fall_reason"]
-    assert online["phase"] == "single"
-    assert online["max_zmp_error"] <= 0.05 + 1e-9  # the criterion V_L holds in the loop
-    if online["s1"] < naive["s1"] - 0.02:
-        assert online["com_travel_after_command"] < naive["com_travel_after_command"]
+    assert out["at_rest"]
+    # V_L = 0.05 m holds up to the map's steady-walk assumption (step 3 of 6 is nearly steady).
+    assert out["max_zmp_error"] <= 0.05 + 5e-3
+    assert out["rule"] == ("max_ts1" if tc < T_F else "min_ts1") or tc > 0.6
+    # The criteria allow a shorter step than the planned 0.2 m here: the stop is shorter.
+    assert out["s1"] < naive["s1"] - 0.02
+    assert out["com_travel_after_command"] < naive["com_travel_after_command"] - 0.02
 
 
-def test_stop_in_double_support_stops_in_place():
-    out = run_stop_trial(0.85, step=3, method="online", n_steps=6)
-    assert out["phase"] == "double" and out["s1"] is None
+def test_previous_method_and_online_stop_too():
+    m2 = run_stop_trial(0.4, step=3, method="map2d", n_steps=6)
+    on = run_stop_trial(0.4, step=3, method="online", n_steps=6)
+    assert not m2["fell"] and not on["fell"]
+    assert m2["ts1"] == pytest.approx(0.8)  # the previous method keeps the landing time
+    assert on["s1"] < m2["s1"]  # re-timing the landing allows a shorter step (Fig. 8)
+
+
+def test_stop_in_double_support_stops_in_place(finish):
+    out = finish(0.85)
+    assert out["phase"] == "double" and out["s1"] is None and out["ts1"] is None
+    assert out["rule"] == "stop_in_place"
     assert not out["fell"], out["fall_reason"]
     assert out["steps_after_command"] == 0
+    assert abs(out["com_travel_after_command"]) < 0.05
+
+
+def test_landing_soon_keeps_the_original_step():
+    out = run_stop_trial(0.785, step=3, method="map3d", n_steps=6)
+    assert out["landing_soon"] and out["rule"] == "landing_soon"
+    assert out["s1"] == pytest.approx(0.2) and out["ts1"] == pytest.approx(0.8)
+    assert out["speed_ratio"] > 1.0
+    assert out["method_s1"] is not None and out["method_s1"] < 0.2  # what it would have taken
+    assert not out["fell"], out["fall_reason"]
 
 
 def test_bad_command_time_is_a_clear_error():
-    with pytest.raises(ConfigError, match="tc"):
+    with pytest.raises(ConfigError, match=r"tc=1.5 s .*valid: \[0, 0.9\)"):
         run_stop_trial(1.5, step=3)
-    with pytest.raises(ConfigError, match="method"):
+    with pytest.raises(ConfigError, match=r"tc=-0\.1"):
+        run_stop_trial(-0.1, step=3)
+    with pytest.raises(ConfigError, match=r"method='teleport'; valid: map3d, map2d, online"):
         run_stop_trial(0.2, method="teleport")
+    with pytest.raises(PlanError, match=r"step=40; valid: 0\.\.5"):
+        run_stop_trial(0.2, step=40, n_steps=6)
+    with pytest.raises(ConfigError, match="exactly one of tc"):
+        run_stop_trial(0.2, at=3.0)
+    with pytest.raises(ConfigError, match=r"at=99"):
+        run_stop_trial(None, at=99.0)
+    assert not math.isnan(T_F)

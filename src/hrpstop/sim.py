@@ -196,3 +196,22 @@ class Simulator:
             fell=reason is not None,
             fall_reason=reason,
         )
+
+    # ---- snapshots (sweeps restart trials from a saved tick) -----------------------------
+    def snapshot(self) -> np.ndarray:
+        """The full integration state (MuJoCo ``mjSTATE_INTEGRATION``), for :meth:`restore`."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        state = np.empty(mujoco.mj_stateSize(self.model, spec))
+        mujoco.mj_getState(self.model, self.data, state, spec)
+        return state
+
+    def restore(self, state: np.ndarray) -> None:
+        """Return to a :meth:`snapshot`; the physics continues exactly as it would have."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        if state.shape != (mujoco.mj_stateSize(self.model, spec),):
+            raise SimulationError(
+                f"snapshot of shape {state.shape} does not fit this model "
+                f"({mujoco.mj_stateSize(self.model, spec)} values)"
+            )
+        mujoco.mj_setState(self.model, self.data, state, spec)
+        mujoco.mj_forward(self.model, self.data)

@@ -1,4 +1,4 @@
-"""``hrpstop stop``: one emergent-stop trial in MuJoCo."""
+"""``hrpstop stop``: one emergent-stop trial in MuJoCo (headless)."""
 
 from __future__ import annotations
 
@@ -8,16 +8,35 @@ import argparse
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``stop`` command."""
     p = subparsers.add_parser("stop", help="emergent-stop trial in MuJoCo (headless)")
-    p.add_argument(
+    when = p.add_argument_group("when the stop comes (one of --tc, --at, --obstacle-*)")
+    when.add_argument(
         "--tc",
         type=float,
-        required=True,
-        help="command time on the step's phase clock [s]: [0, 0.8) single support, "
-        "[0.8, 0.9) the double support after it",
+        default=None,
+        help="command time on step --step's phase clock [s]: [0, SS) single support, "
+        "[SS, SS+DS) the double support after it (0.8 and 0.9 s for the default gait)",
     )
-    p.add_argument("--step", type=int, default=4, help="step index whose phase clock --tc is on")
-    p.add_argument("--method", default="online", help="online (default) or finish-step")
+    when.add_argument("--step", type=int, default=4, help="step whose phase clock --tc is on")
+    when.add_argument("--at", type=float, default=None, help="command time on the plan clock [s]")
+    when.add_argument(
+        "--obstacle-at",
+        type=float,
+        default=None,
+        help="an obstacle appears at this plan time [s] (0: there from the start); the stop "
+        "comes when the rangefinder sees it closer than --range-threshold",
+    )
+    when.add_argument(
+        "--obstacle-distance", type=float, default=None, help="obstacle ahead of the waist [m]"
+    )
+    when.add_argument(
+        "--range-threshold", type=float, default=0.8, help="range that triggers the stop [m]"
+    )
+    p.add_argument("--method", default="map3d", help="stop method (hrpstop stop --list-methods)")
+    p.add_argument("--list-methods", action="store_true", help="print the method names and exit")
+    p.add_argument("--s1", type=float, default=None, help="requested foothold s1 [m]")
+    p.add_argument("--map", default=None, help="criteria map file (default: built and cached)")
     p.add_argument("--robot", default=None, help="robot name (default: the default robot)")
+    p.add_argument("--steps", type=int, default=8, help="full-length steps of the walk")
     p.add_argument("--rrd", default=None, help="write a Rerun recording to this path")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_run)
@@ -25,9 +44,38 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from hrpstop.cli._common import emit_json
-    from hrpstop.stop_trial import run_stop_trial
+    from hrpstop.errors import ConfigError
+    from hrpstop.stopping.methods import list_methods
+    from hrpstop.stopping.trial import run_stop_trial
 
-    result = run_stop_trial(args.tc, args.step, args.method, args.robot, rrd_path=args.rrd)
+    if args.list_methods:
+        print("\n".join(list_methods()))
+        return 0
+    obstacle = None
+    if args.obstacle_at is not None or args.obstacle_distance is not None:
+        from hrpstop.stopping.obstacle import ObstacleSpec
+
+        if args.obstacle_at is None or args.obstacle_distance is None:
+            raise ConfigError("give both --obstacle-at S and --obstacle-distance M")
+        obstacle = ObstacleSpec(
+            appear_at=args.obstacle_at,
+            distance=args.obstacle_distance,
+            threshold=args.range_threshold,
+        )
+    elif args.tc is None and args.at is None:
+        raise ConfigError("say when the stop comes: --tc T [--step n], --at S, or --obstacle-*")
+    result = run_stop_trial(
+        args.tc,
+        args.step,
+        args.method,
+        args.robot,
+        n_steps=args.steps,
+        rrd_path=args.rrd,
+        at=args.at,
+        obstacle=obstacle,
+        s1_request=args.s1,
+        map_path=args.map,
+    )
     if args.json:
         emit_json(result)
     else:

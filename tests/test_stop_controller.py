@@ -1,0 +1,86 @@
+"""The stop controller: repeated commands, double support, the method registry."""
+
+import pytest
+
+from hrpstop import ConfigError
+from hrpstop.gait import straight_walk
+from hrpstop.robots.registry import get_robot
+from hrpstop.stopping import StopController, get_method, list_methods
+from hrpstop.stopping.injector import command_time
+from hrpstop.stopping.methods import MethodContext, StepChoice, StopMethod, register_method
+from hrpstop.stopping.runner import Session
+from hrpstop.stopping.trial import prepare_method
+from hrpstop.trial import walk_params_for
+
+
+@pytest.fixture(scope="module")
+def walking():
+    robot = get_robot("kairo")
+    walk = walk_params_for(robot, 6)
+    plan = straight_walk(walk)
+    session = Session(robot, plan)
+    session.advance_to(command_time(plan, session.dt, tc=0.3, step=3))
+    return session, walk, session.snapshot()
+
+
+def test_registry_lists_the_four_methods_and_explains_unknown_names():
+    assert list_methods()[:4] == ("map3d", "map2d", "online", "finish-step")
+    with pytest.raises(ConfigError, match=r"unknown stop method='nope'; valid: map3d, map2d"):
+        get_method("nope", None)
+
+
+def test_registry_is_open_for_one_more_method(walking):
+    session, walk, snap = walking
+
+    @register_method("test-half-step")
+    class HalfStep(StopMethod):
+        def choose(self, controller, step_index, s1_request=None):
+            return StepChoice(0.1, 0.8, "half")
+
+    assert "test-half-step" in list_methods()
+    session.restore(snap)
+    method = get_method("test-half-step", MethodContext(walk, session.controller.gains.params))
+    out = StopController(session.controller, method).command()
+    assert (out.s1, out.ts1, out.rule) == (0.1, 0.8, "half")
+
+
+def test_repeated_commands_are_accepted_and_change_nothing(walking):
+    session, walk, snap = walking
+    session.restore(snap)
+    stopper = StopController(session.controller, prepare_method("map3d", session, walk))
+    first = stopper.command()
+    assert first.changed and first.phase == "single" and first.s1 is not None
+    plan = session.controller.plan
+    assert plan is first.plan
+    for _ in range(30):
+        session.tick()
+    again = stopper.command(s1_request=0.15)  # even with another wish
+    assert not again.changed and again.rule == "repeated"
+    assert session.controller.plan is plan  # the installed stop stays
+    assert (again.s1, again.ts1) == (first.s1, first.ts1)
+    assert "nothing changed" in again.event_text()
+    assert stopper.state == "stopping"
+
+
+def test_requested_foothold_takes_the_nearest_admissible_step(walking):
+    session, walk, snap = walking
+    session.restore(snap)
+    stopper = StopController(session.controller, prepare_method("map3d", session, walk))
+    out = stopper.command(s1_request=0.1)
+    lo, hi = out.details["s1_interval"]
+    assert lo <= out.s1 <= hi and out.s1 == pytest.approx(0.1, abs=1e-3)
+
+
+def test_double_support_stops_in_place_without_a_reference_jump(walking):
+    session, walk, snap = walking
+    session.restore(snap)
+    c = session.controller
+    session.advance_to(command_time(c.plan, session.dt, tc=0.82, step=3))
+    before = c.generator.window()[0].copy()
+    out = StopController(c, prepare_method("finish-step", session, walk)).command()
+    assert out.phase == "double" and out.rule == "stop_in_place" and out.s1 is None
+    after = c.generator.window()[0]
+    assert abs(after - before).max() < 1e-12  # the reference continues from where it was
+    feet = c.plan.feet_before_step(len(c.plan.steps))
+    rest = 0.5 * (feet["left"].xy + feet["right"].xy)
+    assert abs(c.generator.reference.sample(c.generator.time + 1.0) - rest).max() < 1e-12
