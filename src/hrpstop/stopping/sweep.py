@@ -1,0 +1,415 @@
+"""Stop trials at every 5 ms of a full gait cycle, for several methods, in parallel.
+
+A gait cycle is two steps (both single supports and both double supports): 360
+command times at the 5 ms control period. Each worker process walks the robot
+once from standing to the start of the cycle and keeps that snapshot
+(:meth:`Session.snapshot`); a task restores it, ticks forward to its first
+command time and, at each command tick, snapshots again and runs every method's
+stop from there. The physics and the controller continue bit for bit from a
+snapshot, so each trial is the trial that walking from standing would give,
+without the walk.
+
+Two methods that install the same plan at the same tick (e.g. every method in
+double support, where all stop in place, or ``map3d`` and ``online`` when they
+agree) would run the identical deterministic trial: it is simulated once and its
+row is shared (``shared_with`` names the method whose run it is).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hrpstop.atomic import atomic_path, atomic_write_text
+from hrpstop.errors import ConfigError
+from hrpstop.gait import straight_walk
+from hrpstop.robots.registry import get_robot, list_robots
+from hrpstop.stopping.controller import StopController
+from hrpstop.stopping.methods import list_methods
+from hrpstop.stopping.runner import MAX_AFTER_END, Session, stop_run
+from hrpstop.stopping.trial import prepare_method
+from hrpstop.trial import walk_params_for
+
+__all__ = ["ALL_METHODS", "SweepConfig", "command_grid", "run_sweep", "summarize", "write_outputs"]
+
+ALL_METHODS = ("map3d", "map2d", "online", "finish-step")
+COLUMNS = (
+    "method",
+    "t_cycle",
+    "step",
+    "tc",
+    "phase",
+    "s1",
+    "ts1",
+    "rule",
+    "landing_soon",
+    "speed_ratio",
+    "method_s1",
+    "method_ts1",
+    "fell",
+    "fall_reason",
+    "com_travel_after_command",
+    "time_to_rest",
+    "max_zmp_error",
+    "min_support_margin",
+    "at_rest",
+    "steps_after_command",
+    "shared_with",
+    "trial_wall_s",
+)
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    """What a sweep runs.
+
+    Attributes:
+        methods: Method names.
+        robot: Robot name (None: the default robot).
+        first_step: The cycle is steps ``first_step`` and ``first_step + 1``.
+        n_steps: Full-length steps of the walk.
+        stride: Every ``stride``-th command tick of the cycle (1: all 360).
+        ticks: Explicit command ticks from the cycle start (overrides ``stride``).
+        workers: Worker processes.
+        chunk: Command ticks per task.
+        map_path: Criteria map file (default: the disk cache).
+    """
+
+    methods: tuple[str, ...] = ALL_METHODS
+    robot: str | None = None
+    first_step: int = 4
+    n_steps: int = 8
+    stride: int = 1
+    ticks: tuple[int, ...] | None = None
+    workers: int = 2
+    chunk: int = 6
+    map_path: str | None = None
+
+    def __post_init__(self) -> None:
+        known = list_methods()
+        bad = [m for m in self.methods if m not in known]
+        if bad or not self.methods:
+            raise ConfigError(f"sweep methods={list(self.methods)}; valid: {', '.join(known)}")
+        if self.stride < 1 or self.workers < 1 or self.chunk < 1:
+            raise ConfigError(
+                f"stride={self.stride}, workers={self.workers}, chunk={self.chunk}: "
+                "each must be >= 1"
+            )
+        if not 0 <= self.first_step <= self.n_steps - 2:
+            raise ConfigError(
+                f"first_step={self.first_step}; valid: 0..{self.n_steps - 2} "
+                f"for n_steps={self.n_steps}"
+            )
+
+
+def command_grid(plan: Any, first_step: int, dt: float) -> tuple[float, int]:
+    """(cycle start time [s], ticks in the cycle) of steps ``first_step``, ``first_step + 1``."""
+    t0 = plan.steps[first_step].liftoff_time
+    t1 = plan.steps[first_step + 2].liftoff_time
+    return t0, round((t1 - t0) / dt)
+
+
+# ---- worker side ----------------------------------------------------------------------------
+_WORKER: dict[str, Any] = {}
+
+
+def _init_worker(cfg: SweepConfig) -> None:
+    robot = get_robot(list_robots()[0] if cfg.robot is None else cfg.robot)
+    walk = walk_params_for(robot, cfg.n_steps)
+    plan = straight_walk(walk)
+    session = Session(robot, plan)
+    t0, _ = command_grid(plan, cfg.first_step, session.dt)
+    session.advance_to(t0)
+    methods = {m: prepare_method(m, session, walk, cfg.map_path) for m in cfg.methods}
+    _WORKER.update(
+        cfg=cfg, robot=robot, plan=plan, session=session, t0=t0, start=session.snapshot(),
+        methods=methods,
+    )  # fmt: skip
+
+
+def _row(method: str, t_cycle: float, result: Any, shared: str | None, wall: float) -> dict:
+    m = result.metrics
+    o = result.outcome
+    choice = o.choice
+    finite = choice is not None and math.isfinite(choice.s1)
+    return {
+        "method": method,
+        "t_cycle": round(t_cycle, 9),
+        "step": o.step_index,
+        "tc": None if o.tc is None else round(o.tc, 9),
+        "phase": o.phase,
+        "s1": o.s1,
+        "ts1": o.ts1,
+        "rule": o.rule,
+        "landing_soon": o.landing_soon,
+        "speed_ratio": o.speed_ratio,
+        "method_s1": choice.s1 if finite else None,
+        "method_ts1": choice.ts1 if finite else None,
+        "fell": m.fell,
+        "fall_reason": m.fall_reason,
+        "com_travel_after_command": m.com_travel_after_command,
+        "time_to_rest": m.time_to_rest,
+        "max_zmp_error": m.max_zmp_error,
+        "min_support_margin": m.min_support_margin,
+        "at_rest": m.at_rest,
+        "steps_after_command": m.steps_after_command,
+        "shared_with": shared,
+        "trial_wall_s": wall,
+    }
+
+
+def _run_ticks(ticks: list[int]) -> tuple[list[dict], int]:
+    """Run every method at each command tick (from the cycle start); rows and trials simulated."""
+    w = _WORKER
+    cfg, session = w["cfg"], w["session"]
+    session.restore(w["start"])
+    rows: list[dict] = []
+    simulated = 0
+    for k in sorted(ticks):
+        session.advance_to(w["t0"] + k * session.dt)
+        snap = session.snapshot()
+        done: dict[Any, tuple[str, Any]] = {}
+        for name in cfg.methods:
+            session.restore(snap)
+            wall = time.perf_counter()
+            stopper = StopController(session.controller, w["methods"][name])
+            first = stopper.command()
+            key = (first.plan, first.rule == "stop_in_place")
+            if key in done:
+                owner, result = done[key]
+                # The same plan from the same state: the identical trial. Keep this
+                # method's own decision fields, share the measured ones.
+                result = type(result)(first, result.metrics, result.trace, result.events)
+                rows.append(_row(name, k * session.dt, result, owner, 0.0))
+                continue
+            session.restore(snap)
+            stopper = StopController(session.controller, w["methods"][name])
+            end = session.controller.plan.end_time + MAX_AFTER_END + 5.0
+            result = stop_run(session, stopper, None, timeout=end, record_trace=False)
+            simulated += 1
+            done[key] = (name, result)
+            rows.append(_row(name, k * session.dt, result, None, time.perf_counter() - wall))
+        session.restore(snap)
+    return rows, simulated
+
+
+# ---- parent side ----------------------------------------------------------------------------
+def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
+    """Run the sweep; return ``{"rows", "summary"}`` (rows sorted by method, command time)."""
+    from tqdm import tqdm
+
+    robot = get_robot(list_robots()[0] if cfg.robot is None else cfg.robot)
+    walk = walk_params_for(robot, cfg.n_steps)
+    plan = straight_walk(walk)
+    probe = Session(robot, plan, settle=0.0)
+    for m in cfg.methods:  # build and cache the criteria map once, before the workers start
+        prepare_method(m, probe, walk, cfg.map_path)
+    _, n = command_grid(plan, cfg.first_step, probe.dt)
+    ticks = list(cfg.ticks) if cfg.ticks is not None else list(range(0, n, cfg.stride))
+    bad = [k for k in ticks if not 0 <= k < n]
+    if bad:
+        raise ConfigError(f"command ticks {bad[:5]} are outside the cycle; valid: 0..{n - 1}")
+    chunks = [ticks[i : i + cfg.chunk] for i in range(0, len(ticks), cfg.chunk)]
+    rows: list[dict] = []
+    simulated = 0
+    wall = time.perf_counter()
+    bar = tqdm(
+        total=len(ticks) * len(cfg.methods), desc="stop trials", unit="trial",
+        file=sys.stderr, disable=not progress,
+    )  # fmt: skip
+    with ProcessPoolExecutor(cfg.workers, initializer=_init_worker, initargs=(cfg,)) as pool:
+        futures = {pool.submit(_run_ticks, c): c for c in chunks}
+        for fut in as_completed(futures):
+            got, sim_count = fut.result()
+            rows += got
+            simulated += sim_count
+            bar.update(len(got))
+    bar.close()
+    wall = time.perf_counter() - wall
+    order = {m: i for i, m in enumerate(cfg.methods)}
+    rows.sort(key=lambda r: (order[r["method"]], r["t_cycle"]))
+    summary = summarize(rows, cfg)
+    summary.update(
+        wall_s=wall,
+        rows=len(rows),
+        trials_simulated=simulated,
+        trials_per_s=len(rows) / wall,
+        simulated_trials_per_s=simulated / wall,
+        workers=cfg.workers,
+        cycle_ticks=n,
+        dt=probe.dt,
+        robot=robot.name,
+        cpu_count=os.cpu_count(),
+    )
+    return {"rows": rows, "summary": summary}
+
+
+def _by_method(rows: list[dict]) -> dict[str, dict[float, dict]]:
+    out: dict[str, dict[float, dict]] = {}
+    for r in rows:
+        out.setdefault(r["method"], {})[r["t_cycle"]] = r
+    return out
+
+
+def summarize(rows: list[dict], cfg: SweepConfig) -> dict[str, Any]:
+    """Falls and travel per method; map3d against the others; where online differs."""
+    by = _by_method(rows)
+    per: dict[str, Any] = {}
+    for m, table in by.items():
+        travel = np.array([r["com_travel_after_command"] for r in table.values()], dtype=float)
+        per[m] = {
+            "trials": len(table),
+            "falls": sum(r["fell"] for r in table.values()),
+            "fall_times": [t for t, r in table.items() if r["fell"]],
+            "not_at_rest": sum(not r["at_rest"] for r in table.values()),
+            "landing_soon": sum(bool(r["landing_soon"]) for r in table.values()),
+            "travel_mean": float(np.nanmean(travel)),
+            "travel_min": float(np.nanmin(travel)),
+            "travel_max": float(np.nanmax(travel)),
+            "max_zmp_error_single": _nanmax(
+                r["max_zmp_error"] for r in table.values() if r["phase"] == "single"
+            ),
+            "min_support_margin": _nanmin(r["min_support_margin"] for r in table.values()),
+        }
+    out: dict[str, Any] = {"methods": per}
+    if "map3d" in by:
+        ref = by["map3d"]
+        cmp: dict[str, Any] = {}
+        for other in ("map2d", "finish-step"):
+            if other not in by:
+                continue
+            shorter = equal = longer = 0
+            allowed_not_shorter = []
+            for t, r in ref.items():
+                o = by[other].get(t)
+                if o is None or r["phase"] != "single":
+                    continue
+                d = r["com_travel_after_command"] - o["com_travel_after_command"]
+                shorter += d < -1e-3
+                equal += abs(d) <= 1e-3
+                longer += d > 1e-3
+                if r["s1"] is not None and o["s1"] is not None and r["s1"] < o["s1"] - 1e-3:
+                    if d > -1e-3:
+                        allowed_not_shorter.append(t)
+            cmp[other] = {
+                "single_support_commands": shorter + equal + longer,
+                "map3d_shorter": shorter,
+                "equal_within_1mm": equal,
+                "map3d_longer": longer,
+                "shorter_step_but_not_shorter_travel": allowed_not_shorter,
+            }
+        out["map3d_vs"] = cmp
+        if "online" in by:
+            diff = []
+            for t, r in ref.items():
+                o = by["online"].get(t)
+                if o is None:
+                    continue
+                if not (_same(r["s1"], o["s1"]) and _same(r["ts1"], o["ts1"])):
+                    diff.append(
+                        {"t_cycle": t, "step": r["step"], "tc": r["tc"],
+                         "map3d": [r["s1"], r["ts1"], r["rule"]],
+                         "online": [o["s1"], o["ts1"], o["rule"]],
+                         "travel_map3d": r["com_travel_after_command"],
+                         "travel_online": o["com_travel_after_command"]}
+                    )  # fmt: skip
+            out["online_differs_from_map3d"] = {"count": len(diff), "where": diff}
+    return out
+
+
+def _same(a: float | None, b: float | None) -> bool:
+    """Equal decisions: both None, or within 1e-6 (m or s; the grids are 1 mm and 5 ms)."""
+    return (a is None and b is None) or (a is not None and b is not None and abs(a - b) < 1e-6)
+
+
+def _nanmax(values: Any) -> float | None:
+    arr = np.array([v for v in values if v is not None], dtype=float)
+    return float(np.nanmax(arr)) if arr.size and np.any(np.isfinite(arr)) else None
+
+
+def _nanmin(values: Any) -> float | None:
+    arr = np.array([v for v in values if v is not None], dtype=float)
+    return float(np.nanmin(arr)) if arr.size and np.any(np.isfinite(arr)) else None
+
+
+def _clean(v: Any) -> Any:
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def write_outputs(result: dict[str, Any], out_dir: str | os.PathLike[str]) -> dict[str, str]:
+    """Write ``sweep.jsonl``, ``sweep.csv``, ``summary.json`` and the PNG plots, atomically."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = [{k: _clean(r.get(k)) for k in COLUMNS} for r in result["rows"]]
+    atomic_write_text(out / "sweep.jsonl", "".join(json.dumps(r) + "\n" for r in rows))
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(COLUMNS))
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(out / "sweep.csv", buf.getvalue())
+    from hrpstop.cli._common import to_jsonable
+
+    atomic_write_text(
+        out / "summary.json", json.dumps(to_jsonable(result["summary"]), indent=2) + "\n"
+    )
+    paths = {
+        "jsonl": str(out / "sweep.jsonl"),
+        "csv": str(out / "sweep.csv"),
+        "summary": str(out / "summary.json"),
+    }
+    paths.update(_plots(result, out))
+    return paths
+
+
+def _plots(result: dict[str, Any], out: Path) -> dict[str, str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    by = _by_method(result["rows"])
+    summary = result["summary"]
+    dt = summary.get("dt", 0.005)
+    files = {}
+    for key, title, value in (
+        ("travel_png", "CoM travel after the command [m]", "com_travel_after_command"),
+        ("success_png", "stopped without falling (1) / fell (0)", "fell"),
+    ):
+        fig, ax = plt.subplots(figsize=(9, 4))
+        for i, (m, table) in enumerate(by.items()):
+            t = np.array(sorted(table))
+            if value == "fell":
+                y = np.array([0.0 if table[k]["fell"] else 1.0 for k in t]) + 0.02 * i
+            else:
+                y = np.array([table[k][value] for k in t], dtype=float)
+            ax.plot(t, y, label=m, lw=1.4, marker="." if t.size < 60 else None)
+        first = next(iter(by.values()))
+        for r in first.values():  # shade the double supports
+            if r["phase"] == "double":
+                ax.axvspan(r["t_cycle"], r["t_cycle"] + dt, color="0.9", lw=0)
+        ax.set_xlabel("command time from the start of the gait cycle [s] (grey: double support)")
+        ax.set_ylabel(title)
+        ax.grid(alpha=0.3)
+        ax.legend()
+        fig.tight_layout()
+        path = out / ("sweep_travel.png" if value != "fell" else "sweep_success.png")
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=120, format="png")
+        plt.close(fig)
+        files[key] = str(path)
+    return files

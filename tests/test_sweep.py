@@ -1,0 +1,81 @@
+"""A small sweep: the table, the summary and the plots, and the snapshot trials are exact."""
+
+import csv
+import json
+
+import pytest
+
+from hrpstop import ConfigError
+from hrpstop.gait import straight_walk
+from hrpstop.robots.registry import get_robot
+from hrpstop.stopping.controller import StopController
+from hrpstop.stopping.injector import TimeTrigger, command_time
+from hrpstop.stopping.runner import Session, stop_run
+from hrpstop.stopping.sweep import SweepConfig, run_sweep, write_outputs
+from hrpstop.stopping.trial import prepare_method
+from hrpstop.trial import walk_params_for
+
+TICKS = (10, 60, 100, 165, 230, 350)  # early/late single support and double support, both steps
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep")
+    result = run_sweep(SweepConfig(methods=("map3d", "finish-step"), ticks=TICKS, chunk=2), False)
+    return result, write_outputs(result, out)
+
+
+def test_small_sweep_writes_its_table_and_plots(sweep):
+    result, files = sweep
+    rows = result["rows"]
+    assert len(rows) == 2 * len(TICKS)
+    with open(files["csv"]) as f:
+        table = list(csv.DictReader(f))
+    assert len(table) == len(rows) and {"method", "t_cycle", "fell", "s1"} <= set(table[0])
+    lines = open(files["jsonl"]).read().splitlines()
+    assert len(lines) == len(rows) and json.loads(lines[0])["method"] == "map3d"
+    for key in ("travel_png", "success_png"):
+        assert open(files[key], "rb").read(8) == b"\x89PNG\r\n\x1a\n"
+    summary = json.load(open(files["summary"]))
+    assert summary["methods"]["map3d"]["falls"] == 0
+    assert summary["trials_simulated"] <= len(rows)
+
+
+def test_small_sweep_map3d_never_falls_and_is_shorter_in_single_support(sweep):
+    result, _ = sweep
+    by = {(r["method"], r["t_cycle"]): r for r in result["rows"]}
+    phases = {r["phase"] for r in result["rows"]}
+    assert phases == {"single", "double"}
+    for k in TICKS:
+        t = round(k * 0.005, 9)
+        m3, fs = by[("map3d", t)], by[("finish-step", t)]
+        assert not m3["fell"], (t, m3["fall_reason"])
+        if m3["phase"] == "double":
+            assert m3["shared_with"] is None and fs["shared_with"] == "map3d"  # same stop in place
+        elif m3["s1"] < fs["s1"] - 0.02:
+            assert m3["com_travel_after_command"] < fs["com_travel_after_command"]
+
+
+def test_a_trial_from_a_snapshot_is_the_trial_from_standing():
+    robot = get_robot("kairo")
+    walk = walk_params_for(robot, 6)
+    plan = straight_walk(walk)
+    t_cmd = command_time(plan, 0.005, tc=0.3, step=3)
+    a = Session(robot, plan)
+    method = prepare_method("map3d", a, walk)
+    run_a = stop_run(a, StopController(a.controller, method), TimeTrigger(t_cmd), timeout=t_cmd)
+    b = Session(robot, plan)
+    b.advance_to(t_cmd - 0.5)
+    snap = b.snapshot()
+    for _ in range(40):  # wander off, then come back
+        b.tick()
+    b.restore(snap)
+    run_b = stop_run(b, StopController(b.controller, method), TimeTrigger(t_cmd), timeout=t_cmd)
+    assert run_a.metrics == run_b.metrics
+
+
+def test_bad_sweep_parameters_are_clear_errors():
+    with pytest.raises(ConfigError, match="valid: map3d, map2d"):
+        SweepConfig(methods=("map9d",))
+    with pytest.raises(ConfigError, match="workers=0"):
+        SweepConfig(workers=0)
