@@ -78,7 +78,7 @@ def plot(path: Path, paper: dict, default: dict, best: dict, best_label: str) ->
     from hrpstop.atomic import atomic_path
 
     groups = (("s", [k for k in QUANTITY if QUANTITY[k][1] == "s"]),
-              ("m", [k for k in QUANTITY if QUANTITY[k][1] == "m"]))  # fmt: skip
+              ("m", [k for k in QUANTITY if QUANTITY[k][1] == "m"]))
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), gridspec_kw={"width_ratios": [2, 4]})
     for ax, (unit, keys) in zip(axes, groups, strict=True):
         x = np.arange(len(keys))

@@ -1,0 +1,310 @@
+"""Method comparison: every stop method over every command time of a gait cycle (the sweep).
+
+Runs the documented sweep, ``hrpstop sweep --method all --json --out DIR``
+(360 command times over one cycle: single and double support, each a MuJoCo
+trial from a snapshot of the walk at the command tick), and compares the
+methods (``map3d``: this paper; ``map2d``: the previous method, constant timing;
+``online``: the criteria from the live state; ``finish-step``: the naive
+baseline) on falls, step length after the command, CoM travel and the least
+measured-ZMP margin, against the command time.
+
+If this checkout has no ``hrpstop sweep`` yet, the result is written as
+*pending* (no figure, no numbers): nothing is estimated in its place.
+
+    python experiments/method_comparison.py --out out/experiments [--quick]
+
+``--quick`` sweeps every 30th command tick (12 command times) instead of all 360;
+``--from DIR`` reads a sweep already written by that command (its ``sweep.jsonl``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+NAME = "method_comparison"
+SCRIPT = "method_comparison.py"
+SWEEP_COMMAND = "hrpstop sweep --method all --json --out DIR"
+QUICK_STRIDE = 30  # [ticks] --quick: every 30th command tick of the 360
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--out", default="out/experiments", help="output folder (figures/, data/)")
+    p.add_argument("--quick", action="store_true", help=f"--stride {QUICK_STRIDE} (CI)")
+    p.add_argument(
+        "--from",
+        dest="source",
+        default=None,
+        metavar="DIR",
+        help="use this sweep output folder instead of running the sweep",
+    )
+    return p.parse_args(argv)
+
+
+def sweep_available() -> bool:
+    """Whether this checkout's CLI has the ``sweep`` command."""
+    from hrpstop.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    return "sweep" in sub.choices
+
+
+def sweep_command(out: Path, quick: bool) -> list[str]:
+    """The sweep's command line."""
+    cmd = ["hrpstop", "sweep", "--method", "all", "--json", "--no-progress", "--out", str(out)]
+    return cmd + (["--stride", str(QUICK_STRIDE)] if quick else [])
+
+
+def run_sweep(out: Path, quick: bool) -> None:
+    """Run the sweep CLI (in a child process: it starts its own worker pool)."""
+    cmd = sweep_command(out, quick)
+    argv = [sys.executable, "-m", "hrpstop", *cmd[1:]]
+    proc = subprocess.run(argv, capture_output=True, text=True, check=False)
+    if proc.returncode not in (0, 1):  # 1: a map3d trial fell, which the rows report
+        raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr[-2000:]}")
+
+
+def load_rows(folder: Path) -> list[dict]:
+    """The rows of ``folder/sweep.jsonl``."""
+    path = folder / "sweep.jsonl"
+    if not path.is_file():
+        from hrpstop.errors import ConfigError
+
+        raise ConfigError(f"no sweep output at {path}; run `{SWEEP_COMMAND}` first")
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    from hrpstop.reproduction.results import (
+        ExperimentResult,
+        data_dir,
+        script_command,
+        write_result,
+    )
+
+    t0 = time.perf_counter()
+    command = script_command(SCRIPT, args.out, args.quick)
+    if args.source is None and not sweep_available():
+        result = ExperimentResult(
+            name=NAME,
+            reproduces="methods (sweep)",
+            title="map3d / map2d / online / finish-step over every command time of a cycle",
+            command=command,
+            quick=args.quick,
+            status="pending",
+            reason=f"`{SWEEP_COMMAND}` is not in this checkout yet; no numbers are estimated "
+            "in its place",
+            seconds=time.perf_counter() - t0,
+        )
+    else:
+        if args.source is None:
+            folder = data_dir(args.out) / "sweep"
+            run_sweep(folder, args.quick)
+            sweep_cmd = " ".join(sweep_command(folder, args.quick))
+        else:
+            folder = Path(args.source)
+            sweep_cmd = f"{SWEEP_COMMAND.replace('DIR', str(folder))} (run before, read back)"
+            command += f" --from {folder}"
+        result = compare(load_rows(folder), args, command, sweep_cmd, t0)
+    print(f"wrote {write_result(result, args.out)} ({result.status})")
+    return 0
+
+
+def _by_method(rows: list[dict]) -> dict[str, list[dict]]:
+    out: dict[str, list[dict]] = {}
+    for r in sorted(rows, key=lambda r: r["t_cycle"]):
+        out.setdefault(r["method"], []).append(r)
+    return out
+
+
+def _num(v) -> float:
+    return math.nan if v is None else float(v)
+
+
+def plot(by: dict[str, list[dict]], path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hrpstop.atomic import atomic_path
+
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8.5), sharex=True, layout="constrained")
+    for n, (method, rows) in enumerate(by.items()):
+        color = f"C{n}"
+        t = [r["t_cycle"] for r in rows]
+        axes[0].plot(
+            t, [_num(r["s1"]) for r in rows], ".-", color=color, ms=3, lw=0.8, label=method
+        )
+        axes[1].plot(
+            t,
+            [_num(r["com_travel_after_command"]) for r in rows],
+            color=color,
+            lw=1.0,
+            label=method,
+        )
+        axes[2].plot(
+            t,
+            [1000 * _num(r["min_support_margin"]) for r in rows],
+            color=color,
+            lw=0.8,
+            label=method,
+        )
+        falls = [r for r in rows if r["fell"]]
+        axes[1].plot(
+            [r["t_cycle"] for r in falls],
+            [_num(r["com_travel_after_command"]) for r in falls],
+            "x",
+            color=color,
+            ms=8,
+            mew=2,
+        )
+    axes[0].set_ylabel("step s1 after the command [m]\n(none: stop in place)")
+    axes[1].set_ylabel("CoM travel after\nthe command [m] (x: fall)")
+    axes[2].set_ylabel("least measured-ZMP\nmargin [mm]")
+    axes[2].axhline(0, color="r", lw=0.6)
+    axes[2].set_xlabel(
+        "command time in the gait cycle [s] (two steps of 0.8 s single + 0.1 s double)"
+    )
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        for edge in (0.8, 0.9, 1.7):
+            ax.axvline(edge, color="0.6", lw=0.6, ls=":")
+    axes[1].legend(fontsize=8, ncol=4, loc="lower center")
+    fig.suptitle(title)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=90, format="png")
+    plt.close(fig)
+
+
+def compare(rows: list[dict], args: argparse.Namespace, command: str, sweep_cmd: str, t0: float):
+    """Per-method falls, travel and margins; map3d against map2d; the figure."""
+    import numpy as np
+
+    from hrpstop.reproduction.results import (
+        Comparison,
+        ExperimentResult,
+        figures_dir,
+    )
+
+    by = _by_method(rows)
+    if "map3d" not in by:
+        from hrpstop.errors import ConfigError
+
+        raise ConfigError(f"the sweep has no map3d rows; methods: {sorted(by)}")
+    per = {}
+    for m, rs in by.items():
+        travel = np.array([_num(r["com_travel_after_command"]) for r in rs])
+        single = [r for r in rs if r["phase"] == "single"]
+        per[m] = {
+            "trials": len(rs),
+            "falls": sum(bool(r["fell"]) for r in rs),
+            "fall_times": [r["t_cycle"] for r in rs if r["fell"]],
+            "travel_mean": float(np.nanmean(travel)),
+            "travel_max": float(np.nanmax(travel)),
+            "s1_mean_single": float(np.nanmean([_num(r["s1"]) for r in single]))
+            if single
+            else None,
+            "landing_soon": sum(bool(r["landing_soon"]) for r in rs),
+            "min_support_margin": float(np.nanmin([_num(r["min_support_margin"]) for r in rs])),
+        }
+    n_times = len(by["map3d"])
+    comparisons = [
+        Comparison(
+            "map3d_falls",
+            "falls with the proposed method (map3d)",
+            "",
+            0,
+            per["map3d"]["falls"],
+            0,
+            f"{n_times} command times over the cycle",
+            "MuJoCo",
+        ),
+    ]
+    if "map2d" in by:
+        old = {r["t_cycle"]: r for r in by["map2d"]}
+        pairs = [
+            (r, old[r["t_cycle"]])
+            for r in by["map3d"]
+            if r["phase"] == "single"
+            and r["t_cycle"] in old
+            and r["s1"] is not None
+            and old[r["t_cycle"]]["s1"] is not None
+        ]
+        not_longer = sum(a["s1"] <= b["s1"] + 1e-9 for a, b in pairs)
+        travel_shorter = sum(
+            a["com_travel_after_command"] < b["com_travel_after_command"] - 1e-3 for a, b in pairs
+        )
+        comparisons += [
+            Comparison(
+                "map3d_step_not_longer",
+                "map3d's step is never longer than map2d's "
+                "(Fig. 8: the timing change enlarges the modification)",
+                "",
+                True,
+                not_longer == len(pairs),
+                note=f"{not_longer}/{len(pairs)} single-support commands",
+                source="MuJoCo",
+            ),
+            Comparison(
+                "map3d_travel_shorter",
+                "single-support commands where map3d's CoM "
+                "travel is shorter than map2d's by > 1 mm",
+                "",
+                None,
+                f"{travel_shorter}/{len(pairs)}",
+                source="MuJoCo",
+            ),
+            Comparison(
+                "map2d_falls",
+                "falls with the previous method (map2d)",
+                "",
+                None,
+                per["map2d"]["falls"],
+                source="MuJoCo",
+            ),
+        ]
+    for m in ("online", "finish-step"):
+        if m in per:
+            comparisons.append(
+                Comparison(
+                    f"{m}_falls", f"falls with {m}", "", None, per[m]["falls"], source="MuJoCo"
+                )
+            )
+    for m, p in per.items():
+        comparisons.append(
+            Comparison(
+                f"{m}_travel_mean",
+                f"mean CoM travel after the command ({m})",
+                "m",
+                None,
+                p["travel_mean"],
+                source="MuJoCo",
+            )
+        )
+    png = figures_dir(args.out) / f"{NAME}.png"
+    plot(by, png, f"Stop methods over the gait cycle in MuJoCo ({n_times} command times)")
+
+    return ExperimentResult(
+        name=NAME,
+        reproduces="methods (sweep)",
+        title="map3d / map2d / online / finish-step over the command times of a cycle",
+        command=f"{command}  (runs `{sweep_cmd}`)",
+        quick=args.quick,
+        figures=[f"figures/{png.name}"],
+        comparisons=comparisons,
+        numbers={"methods": per, "command_times": n_times, "sweep_command": sweep_cmd},
+        seconds=time.perf_counter() - t0,
+    )
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
