@@ -173,6 +173,8 @@ class StopController:
             s1, ts1, rule = s0, ts0, "landing_soon"
             new = self._with_stop(plan, i, s1, ts1)
         c.replace_plan(new)
+        if (s1, ts1) == (s0, ts0):
+            self._keep_nominal_swing(new.steps[i])
         return StopOutcome(
             time=t,
             changed=True,
@@ -188,6 +190,20 @@ class StopController:
             landing=new.steps[i].target,
             plan=new,
             details=choice.details,
+        )
+
+    def _keep_nominal_swing(self, step: Any) -> None:
+        """Put back the planned swing of an unchanged step.
+
+        :meth:`WalkingController.replace_plan` re-plans a swinging foot with a cubic
+        even when its landing did not change; right after lift-off that cubic starts
+        on the floor at rest and ends there, so the foot would slide to the target
+        instead of stepping. An unchanged step keeps its nominal swing.
+        """
+        c = self.controller
+        target = np.array([step.target.x, step.target.y, 0.0, step.target.yaw])
+        c.feet[step.foot].add_swing(
+            step.liftoff_time, step.landing_time, target, c.config.lift_height
         )
 
     def _in_place(self, t: float, phase: Any, last_kept: int) -> StopOutcome:
