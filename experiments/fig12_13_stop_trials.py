@@ -36,6 +36,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
+    from hrpstop.maps.config import GridSpec
     from hrpstop.reproduction.figures import plot_stop_trials
     from hrpstop.reproduction.results import (
         Comparison,
@@ -48,6 +49,7 @@ def main(argv: list[str] | None = None) -> int:
 
     t0 = time.perf_counter()
     step, n_steps = (2, 4) if args.quick else (4, 8)
+    s1_floor = GridSpec().s1_min  # [m] the lower end of the map grid
     trials, figures, comparisons = {}, [], []
     for fig_no, tc in CASES:
         trial = stop_trial_with_trace(tc, step, METHOD, args.robot, n_steps)
@@ -79,7 +81,12 @@ def main(argv: list[str] | None = None) -> int:
                 "Fig. 9/10 slices; no value in the text",
                 r["s1"],
                 source="MuJoCo",
-                note="see the map slices of Figs. 9-10 (paper setup); this is kairo's map",
+                note=(
+                    f"the grid floor s1 = {s1_floor} m (see Fig. 9); "
+                    if r["s1"] is not None and abs(r["s1"] - s1_floor) < 1e-9
+                    else ""
+                )
+                + f"map built for {r['robot']}'s controller (z_c {trial.com_height:.3f} m)",
             ),
             Comparison(
                 f"min_margin_at_{tc}",

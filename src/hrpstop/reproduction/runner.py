@@ -156,6 +156,9 @@ def run_experiments(
 ) -> tuple[list[ExperimentResult], Path]:
     """Run the experiments (all, or those named in ``only``) and write ``out/report.md``.
 
+    With ``only``, the report also shows the other experiments' earlier results found
+    in ``out/data`` (each row with the command that produced it).
+
     Args:
         out: Output folder (``figures/``, ``data/``, ``report.md``).
         quick: Pass ``--quick`` to every script.
@@ -191,6 +194,25 @@ def run_experiments(
         command = f"hrpstop experiments run --out {out}" + (" --quick" if quick else "")
         if only:
             command += " --only " + " ".join(only)
+    fresh = {r.name: r for r in results}
+    earlier = {r.name: r for r in previous_results(out_path, exclude=fresh)} if only else {}
+    shown = [fresh.get(s.name, earlier.get(s.name)) for s in EXPERIMENTS]
+    report_results = [r for r in shown if r is not None]
     report = out_path / "report.md"
-    atomic_write_text(report, render_report(results, out_path, command, quick))
+    atomic_write_text(report, render_report(report_results, out_path, command, quick))
     return results, report
+
+
+def previous_results(out: Path, exclude: dict | None = None) -> list[ExperimentResult]:
+    """The results already in ``out/data`` (from an earlier run), except those in ``exclude``.
+
+    A run of some experiments (``--only``) keeps the others' earlier results in its
+    report; each row shows the command that produced it.
+    """
+    found = []
+    for spec in EXPERIMENTS:
+        path = out / "data" / f"{spec.name}.json"
+        if (exclude and spec.name in exclude) or not path.is_file():
+            continue
+        found.append(load_result(path))
+    return found
