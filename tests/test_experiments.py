@@ -129,3 +129,11 @@ def test_runner_refuses_unknown_names_and_folders(tmp_path):
         run_experiments(tmp_path, only=["fig99"], progress=False)
     with pytest.raises(ConfigError, match="lacks"):
         experiments_dir(tmp_path)
+
+
+def test_only_keeps_the_other_results_in_the_report(quick_run):
+    out, _, _ = quick_run
+    results, report = run_experiments(out, quick=True, only=["fig03_pattern_swap"], progress=False)
+    assert [r.name for r in results] == ["fig03_pattern_swap"]
+    rows = [ln for ln in report.read_text().splitlines() if ln.startswith("| [")]
+    assert len(rows) == len(EXPERIMENTS)

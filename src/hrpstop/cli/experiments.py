@@ -22,6 +22,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     r.add_argument("--quick", action="store_true", help="CI-sized runs (coarser, shorter)")
     r.add_argument("--only", nargs="+", default=None, metavar="NAME", help="run these only")
     r.add_argument("--experiments-dir", default=None, help="folder of the scripts")
+    r.add_argument(
+        "--sweep-from",
+        default=None,
+        metavar="DIR",
+        help="read the method comparison from this `hrpstop sweep --out` folder instead of "
+        "running the sweep (about 11 minutes on 2 cores)",
+    )
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.add_argument("--json", action="store_true", help="print a JSON summary")
     r.set_defaults(func=_run)
@@ -36,7 +43,12 @@ def _run(args: argparse.Namespace) -> int:
     from hrpstop.reproduction.runner import run_experiments
 
     results, report = run_experiments(
-        args.out, args.quick, args.only, args.experiments_dir, progress=not args.no_progress
+        args.out,
+        args.quick,
+        args.only,
+        args.experiments_dir,
+        progress=not args.no_progress,
+        sweep_from=args.sweep_from,
     )
     summary = {
         "report": str(report),

@@ -118,10 +118,24 @@ def _load(path: Path) -> ModuleType:
     return module
 
 
-def run_one(spec: ExperimentSpec, out: Path, quick: bool, directory: Path) -> ExperimentResult:
-    """Run one script; its result (``failed`` with the error if it raised or wrote none)."""
-    argv = ["--out", str(out)] + (["--quick"] if quick else [])
-    command = script_command(spec.script, out, quick)
+def run_one(
+    spec: ExperimentSpec,
+    out: Path,
+    quick: bool,
+    directory: Path,
+    extra: Sequence[str] = (),
+) -> ExperimentResult:
+    """Run one script; its result (``failed`` with the error if it raised or wrote none).
+
+    Args:
+        spec: The experiment.
+        out: Output folder.
+        quick: Pass ``--quick``.
+        directory: The scripts' folder.
+        extra: More arguments for the script.
+    """
+    argv = ["--out", str(out)] + (["--quick"] if quick else []) + list(extra)
+    command = script_command(spec.script, out, quick) + "".join(f" {a}" for a in extra)
     t0 = time.perf_counter()
     log = io.StringIO()  # the scripts' prints; shown only if one fails
     try:
@@ -153,6 +167,7 @@ def run_experiments(
     directory: str | os.PathLike[str] | None = None,
     progress: bool = True,
     command: str | None = None,
+    sweep_from: str | os.PathLike[str] | None = None,
 ) -> tuple[list[ExperimentResult], Path]:
     """Run the experiments (all, or those named in ``only``) and write ``out/report.md``.
 
@@ -166,6 +181,8 @@ def run_experiments(
         directory: The scripts' folder (default: :func:`experiments_dir`).
         progress: Show a tqdm progress bar on standard error.
         command: The command line to print in the report (default: the CLI's).
+        sweep_from: A folder written by ``hrpstop sweep`` for ``method_comparison`` to
+            read instead of running the sweep.
 
     Returns:
         The results (in :data:`EXPERIMENTS` order) and the report's path.
@@ -188,12 +205,16 @@ def run_experiments(
     bar = tqdm(specs, desc="experiments", unit="exp", file=sys.stderr, disable=not progress)
     for spec in bar:
         bar.set_postfix_str(spec.name)
-        results.append(run_one(spec, out_path, quick, folder))
+        reads_sweep = sweep_from is not None and spec.name == "method_comparison"
+        extra = ["--from", str(sweep_from)] if reads_sweep else []
+        results.append(run_one(spec, out_path, quick, folder, extra))
     bar.close()
     if command is None:
         command = f"hrpstop experiments run --out {out}" + (" --quick" if quick else "")
         if only:
             command += " --only " + " ".join(only)
+        if sweep_from:
+            command += f" --sweep-from {sweep_from}"
     fresh = {r.name: r for r in results}
     earlier = {r.name: r for r in previous_results(out_path, exclude=fresh)} if only else {}
     shown = [fresh.get(s.name, earlier.get(s.name)) for s in EXPERIMENTS]
