@@ -157,3 +157,28 @@ def test_replan_speed_ratio_flags_a_late_short_step(kairo, pin_model):
     while wc2.generator.time < plan.time_at(3, 0.1):
         wc2.tick()
     assert wc2.replan_speed_ratio(plan.with_stop(3, -0.1, 0.9)) < 1.0
+
+
+def test_fast_measurement_equals_the_sensing_module(kairo, pin_model):
+    from hrpstop.sensing import convex_hull
+    from hrpstop.sim import Simulator
+
+    plan = straight_walk(walk_params_for(kairo, 2))
+    wc = WalkingController(kairo, pin_model, plan)
+    sim = Simulator(kairo)
+    sim.reset(wc.initial_q)
+    seen_single = seen_double = False
+    for _ in range(int(plan.end_time / wc.dt)):
+        out = wc.tick()
+        sim.step(out.ik.joint_angles, out.ik.joint_velocities)
+        fast, ref = sim._feet_fast(), sim._reference_feet()
+        for a, b in zip(fast, ref, strict=True):
+            np.testing.assert_allclose(a, b, atol=1e-12, equal_nan=True)
+        contact = fast[2]
+        seen_single |= contact.sum() == 1
+        seen_double |= contact.all()
+        if contact.any():
+            poly = sim.measure().support_polygon_in_world
+            expected = convex_hull(fast[3][contact].reshape(-1, 2))
+            np.testing.assert_allclose(np.sort(poly, axis=0), np.sort(expected, axis=0), atol=1e-12)
+    assert seen_single and seen_double

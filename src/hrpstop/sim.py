@@ -20,9 +20,30 @@ import numpy as np
 from hrpstop.errors import ConfigError, SimulationError, check_positive
 from hrpstop.robots import loading
 from hrpstop.robots.description import RobotDescription
-from hrpstop.sensing import FeetSensing, convex_hull, signed_distance_to_polygon
+from hrpstop.sensing import FeetSensing, signed_distance_to_polygon
 
 __all__ = ["FallCriteria", "Measurement", "Simulator"]
+
+
+def _hull8(points: np.ndarray) -> np.ndarray:
+    """Convex hull of a few 2-D points, counter-clockwise (Andrew's chain on tuples)."""
+    pts = sorted(set(map(tuple, points.tolist())))
+    if len(pts) < 3:
+        return np.array(pts)
+
+    def half(seq: list) -> list:
+        out: list = []
+        for p in seq:
+            while len(out) >= 2 and (
+                (out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
+                - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])
+            ) <= 1e-15:
+                out.pop()
+            out.append(p)
+        return out
+
+    lower, upper = half(pts), half(pts[::-1])
+    return np.array(lower[:-1] + upper[:-1])
 
 
 @dataclass(frozen=True)
@@ -101,6 +122,35 @@ class Simulator:
         self._sole_geoms = {self.model.geom(f.sole_geom).id for f in robot.feet}
         self._nominal_base_height = robot.base_height
         self._kv_over_kp = np.array([g.kv / g.kp for g in robot.servo_gains])
+        self._fast = self._fast_tables()
+
+    def _fast_tables(self) -> dict:
+        """Ids and constants of :meth:`_feet_fast`, read once (as FeetSensing reads them)."""
+        from hrpstop.sensing import MIN_NORMAL_FORCE
+
+        m = self.model
+        ft = [m.site(f.ankle_ft_site).id for f in self.robot.feet]
+        bodies = [m.body(f.foot_body).id for f in self.robot.feet]
+        sole_geom = np.array([m.geom(f.sole_geom).id for f in self.robot.feet])
+        f_adr = [int(m.sensor(f.force_sensor).adr[0]) for f in self.robot.feet]
+        t_adr = [int(m.sensor(f.torque_sensor).adr[0]) for f in self.robot.feet]
+        signs = np.array([[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1]], dtype=float)
+        return {
+            "ft_site": np.array(ft),
+            "sole_site": np.array([m.site(f.sole_site).id for f in self.robot.feet]),
+            "force_idx": np.concatenate([np.arange(a, a + 3) for a in f_adr]),
+            "torque_idx": np.concatenate([np.arange(a, a + 3) for a in t_adr]),
+            "foot_mass": np.array([m.body_subtreemass[b] for b in bodies]),
+            "com_in_sensor": np.array(
+                [m.body_ipos[b] - m.site_pos[s] for b, s in zip(bodies, ft, strict=True)]
+            ),
+            "gravity": float(np.linalg.norm(m.opt.gravity)),
+            "sole_geom": sole_geom,
+            "corner_local": signs[None] * m.geom_size[sole_geom][:, None, :],  # (2, 4, 3)
+            "floor": self.sensing.floor_geom,
+            "wrench": np.zeros(6),
+            "min_normal": MIN_NORMAL_FORCE,
+        }
 
     def reset(self, q: np.ndarray) -> None:
         """Put the robot at Pinocchio configuration ``q``, at rest, servos holding it."""
@@ -151,21 +201,86 @@ class Simulator:
                     return f"{self.model.geom(other).name or other} touched the floor"
         return None
 
+    def _feet_fast(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Ground force in world (2, 3), per-foot ZMP (2, 2), contact (2,), corners (2, 4, 2).
+
+        The same quantities as :class:`~hrpstop.sensing.FeetSensing` computes
+        (a test holds them equal to 1e-12), in a handful of array operations: the
+        measurement runs every 5 ms tick and was half of the closed loop's cost.
+        """
+        d = self.data
+        f = self._fast
+        rot = d.site_xmat[f["ft_site"]].reshape(2, 3, 3)  # site -> world
+        sensed_f = d.sensordata[f["force_idx"]].reshape(2, 3)
+        sensed_t = d.sensordata[f["torque_idx"]].reshape(2, 3)
+        weight = f["foot_mass"][:, None] * (-f["gravity"]) * rot[:, 2, :]  # (2, 3) in site
+        force_s = -sensed_f - weight
+        c = f["com_in_sensor"]
+        torque_s = -sensed_t - np.stack(
+            [c[:, 1] * weight[:, 2] - c[:, 2] * weight[:, 1],
+             c[:, 2] * weight[:, 0] - c[:, 0] * weight[:, 2],
+             c[:, 0] * weight[:, 1] - c[:, 1] * weight[:, 0]], axis=1,
+        )  # fmt: skip
+        force_w = np.einsum("kij,kj->ki", rot, force_s)
+        torque_w = np.einsum("kij,kj->ki", rot, torque_s)
+        pos = d.site_xpos[f["ft_site"]]
+        tau = torque_w + np.stack(
+            [pos[:, 1] * force_w[:, 2] - pos[:, 2] * force_w[:, 1],
+             pos[:, 2] * force_w[:, 0] - pos[:, 0] * force_w[:, 2],
+             pos[:, 0] * force_w[:, 1] - pos[:, 1] * force_w[:, 0]], axis=1,
+        )  # fmt: skip
+        z0 = d.site_xpos[f["sole_site"], 2]
+        fz = force_w[:, 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            zmp = np.stack(
+                [(z0 * force_w[:, 0] - tau[:, 1]) / fz, (tau[:, 0] + z0 * force_w[:, 1]) / fz],
+                axis=1,
+            )
+        zmp[fz <= 0] = np.nan
+        normal = np.zeros(2)
+        ncon = d.ncon
+        if ncon:
+            g1 = d.contact.geom1[:ncon]
+            g2 = d.contact.geom2[:ncon]
+            floor = f["floor"]
+            wrench = f["wrench"]
+            on_floor1, on_floor2 = g1 == floor, g2 == floor
+            for k, sole in enumerate(f["sole_geom"]):
+                hits = np.flatnonzero((on_floor1 & (g2 == sole)) | (on_floor2 & (g1 == sole)))
+                for i in hits:
+                    mujoco.mj_contactForce(self.model, d, int(i), wrench)
+                    normal[k] += wrench[0]
+        contact = normal >= f["min_normal"]
+        grot = d.geom_xmat[f["sole_geom"]].reshape(2, 3, 3)
+        corners = d.geom_xpos[f["sole_geom"]][:, None, :2] + np.einsum(
+            "kij,knj->kni", grot[:, :2, :], f["corner_local"]
+        )
+        return force_w, zmp, contact, corners
+
+    def _reference_feet(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """What :meth:`_feet_fast` computes, through :class:`~hrpstop.sensing.FeetSensing`."""
+        meas = self.sensing.measure(self.data)
+        contact = self.sensing.soles_in_contact(self.model, self.data)
+        return (meas.force_in_world, meas.zmp_in_world, contact,
+                self.sensing.sole_corners_in_world(self.data))
+
     def measure(self) -> Measurement:
         """Read the sensors and the contact state."""
-        m, d = self.model, self.data
-        meas = self.sensing.measure(d)
-        contact = self.sensing.soles_in_contact(m, d)
-        corners = self.sensing.sole_corners_in_world(d)  # (2, 4, 2)
-        pts = corners[contact].reshape(-1, 2)
-        polygon = convex_hull(pts) if pts.size else np.empty((0, 2))
+        d = self.data
+        force_w, foot_zmp, contact, corners = self._feet_fast()
+        if contact.all():
+            polygon = _hull8(corners.reshape(-1, 2))
+        elif contact.any():
+            polygon = corners[int(np.argmax(contact))]  # a box sole's corners are already CCW
+        else:
+            polygon = np.empty((0, 2))
         # Combine only the feet that touch the floor: a swinging foot's sensor reads
         # the foot's own inertia, which is not a ground reaction.
-        fz = meas.force_in_world[:, 2]
-        loaded = contact & (fz > 0) & np.all(np.isfinite(meas.zmp_in_world), axis=1)
+        fz = force_w[:, 2]
+        loaded = contact & (fz > 0) & np.all(np.isfinite(foot_zmp), axis=1)
         if loaded.any():
             w = fz[loaded]
-            zmp = (w[:, None] * meas.zmp_in_world[loaded]).sum(axis=0) / w.sum()
+            zmp = (w[:, None] * foot_zmp[loaded]).sum(axis=0) / w.sum()
         else:
             zmp = np.full(2, np.nan)
         if polygon.shape[0] >= 3 and np.all(np.isfinite(zmp)):
@@ -185,8 +300,8 @@ class Simulator:
         return Measurement(
             time=float(d.time),
             zmp_in_world=zmp,
-            foot_zmp_in_world=meas.zmp_in_world,
-            normal_force=meas.force_in_world[:, 2],
+            foot_zmp_in_world=foot_zmp,
+            normal_force=fz.copy(),
             in_contact=contact,
             support_polygon_in_world=polygon,
             support_margin=margin,

@@ -29,7 +29,7 @@ def run(quick: bool = False) -> dict[str, float]:
         out = controller.tick()
         tick_ns[k] = time.perf_counter_ns() - t0
         sim.step(out.ik.joint_angles, out.ik.joint_velocities)
-        sim.measure()
+        controller.feedback(sim.measure())
     wall = time.perf_counter() - wall
     return {
         "control_tick_ms": float(np.median(tick_ns)) / 1e6,
