@@ -109,11 +109,13 @@ def main(argv: list[str] | None = None) -> int:
             folder = data_dir(args.out) / "sweep"
             run_sweep(folder, args.quick)
             sweep_cmd = " ".join(sweep_command(folder, args.quick))
+            how = f"it runs {sweep_cmd}"
         else:
             folder = Path(args.source)
-            sweep_cmd = f"{SWEEP_COMMAND.replace('DIR', str(folder))} (run before, read back)"
+            sweep_cmd = SWEEP_COMMAND.replace("DIR", str(folder))
+            how = f"it read the output of {sweep_cmd}, run before"
             command += f" --from {folder}"
-        result = compare(load_rows(folder), args, command, sweep_cmd, t0)
+        result = compare(load_rows(folder), args, command, how, t0)
     print(f"wrote {write_result(result, args.out)} ({result.status})")
     return 0
 
@@ -185,7 +187,7 @@ def plot(by: dict[str, list[dict]], path: Path, title: str) -> None:
     plt.close(fig)
 
 
-def compare(rows: list[dict], args: argparse.Namespace, command: str, sweep_cmd: str, t0: float):
+def compare(rows: list[dict], args: argparse.Namespace, command: str, how: str, t0: float):
     """Per-method falls, travel and margins; map3d against map2d; the figure."""
     import numpy as np
 
@@ -296,12 +298,13 @@ def compare(rows: list[dict], args: argparse.Namespace, command: str, sweep_cmd:
     return ExperimentResult(
         name=NAME,
         reproduces="methods (sweep)",
-        title="map3d / map2d / online / finish-step over the command times of a cycle",
-        command=f"{command}  (runs `{sweep_cmd}`)",
+        title="map3d / map2d / online / finish-step over the command times of a cycle "
+        f"({how})",
+        command=command,
         quick=args.quick,
         figures=[f"figures/{png.name}"],
         comparisons=comparisons,
-        numbers={"methods": per, "command_times": n_times, "sweep_command": sweep_cmd},
+        numbers={"methods": per, "command_times": n_times, "sweep": how},
         seconds=time.perf_counter() - t0,
     )
 

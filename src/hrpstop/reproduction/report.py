@@ -14,12 +14,14 @@ _MARK = {True: "✓", False: "✗", None: "—"}
 
 
 def format_value(value: object, unit: str = "") -> str:
-    """A value for a table cell: 3 decimals for s and m, yes/no for bools, — for None."""
+    """A value for a table cell: 3 decimals for s and m (1 for mm), yes/no for bools, — for None."""
     if value is None:
         return "—"
     if isinstance(value, bool):
         return "yes" if value else "no"
-    if isinstance(value, int | float):
+    if isinstance(value, int):
+        return f"{value} {unit}" if unit else str(value)
+    if isinstance(value, float):
         digits = 1 if unit == "mm" else 3
         text = f"{value:.{digits}f}"
         return f"{text} {unit}" if unit else text
