@@ -69,3 +69,18 @@ def test_sensor_noise_is_seeded(kairo):
     _, a = run_plan(kairo, plan, disturbance=d, duration=1.0)
     _, b = run_plan(kairo, plan, disturbance=d, duration=1.0)
     assert np.array_equal(np.asarray(a.qpos), np.asarray(b.qpos))
+
+
+def test_session_snapshot_includes_the_disturbance_state(kairo):
+    from hrpstop.session import Session
+
+    plan = straight_walk(walk_params_for(kairo, 2))
+    d = parse_disturbance("push=8,push_time=0.3,ft_noise=5,ft_delay=0.01,seed=2")
+    s = Session(kairo, plan, disturbance=d, push_reference_time=1.0)
+    s.advance_to(1.0)
+    snap = s.snapshot()
+    first = [s.tick()[1].com_in_world for _ in range(120)]
+    s.restore(snap)
+    again = [s.tick()[1].com_in_world for _ in range(120)]
+    np.testing.assert_array_equal(np.array(first), np.array(again))
+    assert s.disturbance.pushed == pytest.approx(8.0)

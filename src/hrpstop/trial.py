@@ -1,9 +1,8 @@
-"""Closed-loop runs in MuJoCo: the walking controller driving the simulated robot.
+"""Closed-loop runs in MuJoCo: a plan walked by :class:`hrpstop.session.Session`.
 
-:func:`run_walk` walks a straight plan from standing to standing and reports what
-the simulated sensors saw. Every tick: pattern generator, swing feet and IK give
-joint references; the servos track them for one control period of physics; the
-ZMP is measured from the ankle F/T sensors.
+:func:`run_plan` walks a plan (optionally disturbed, recorded, with a per-tick
+hook) and reports what the simulated sensors saw; :func:`run_walk` is a straight
+walk from standing to standing at the robot's suggested gait.
 """
 
 from __future__ import annotations
@@ -15,16 +14,15 @@ from typing import Any
 
 import numpy as np
 
-from hrpstop.disturbances import Disturbance, DisturbanceState
+from hrpstop.disturbances import Disturbance
 from hrpstop.gait import FootstepPlan, WalkParams, straight_walk
-from hrpstop.robots import loading
 from hrpstop.robots.description import RobotDescription
-from hrpstop.sim import Measurement, Simulator
+from hrpstop.session import Session
+from hrpstop.sim import Measurement
 from hrpstop.walking import TickOutput, WalkingConfig, WalkingController
 
 __all__ = ["Trace", "run_plan", "run_walk", "walk_params_for"]
 
-SETTLE_TIME = 0.5  # [s] standing under servo control before the plan's clock starts
 REST_AFTER = 1.5  # [s] simulated after the plan ends, to see the robot at rest
 
 
@@ -116,20 +114,10 @@ def run_plan(
         push_reference_time: Plan time [s] the push timing counts from (e.g. the
             stop command).
     """
-    pin_model = loading.pinocchio_model(robot)
-    controller = WalkingController(robot, pin_model, plan, config)
-    model = None
-    if disturbance is not None and disturbance.changes_model:
-        model = disturbance.scene_model(robot)
-    sim = Simulator(robot, control_dt=controller.dt, model=model)
-    sim.reset(controller.initial_q)
-    disturbed = None
-    if disturbance is not None:
-        disturbed = DisturbanceState(disturbance, sim.model.body(robot.base_body).id, controller.dt)
-        disturbed.reference_time = push_reference_time
-    hold = controller.ik.joint_angles()
-    for _ in range(round(SETTLE_TIME / controller.dt)):
-        sim.step(hold)
+    session = Session(
+        robot, plan, config, disturbance=disturbance, push_reference_time=push_reference_time
+    )
+    controller = session.controller
     trace = Trace()
     duration = (plan.end_time + REST_AFTER) if duration is None else duration
     n_ticks = round(duration / controller.dt)
@@ -138,27 +126,17 @@ def run_plan(
     if rrd_path is not None:
         from hrpstop.recording import TrialRecorder
 
-        recorder = TrialRecorder(rrd_path, sim.model)
+        recorder = TrialRecorder(rrd_path, session.sim.model)
     wall = time.perf_counter()
     try:
         for _ in range(n_ticks):
-            out = controller.tick()
-            if disturbed is not None:
-                disturbed.apply_forces(sim.data, out.time - controller.dt, controller.dt)
-            sim.step(out.ik.joint_angles, out.ik.joint_velocities)
-            meas = sim.measure()
-            controller.feedback(meas if disturbed is None else disturbed.filter(meas))
-            trace.add(out, meas, sim.data.qpos)
+            out, meas = session.tick()
+            trace.add(out, meas, session.sim.data.qpos)
             if recorder is not None:
                 recorder.log_tick(
-                    out.time,
-                    sim.data,
-                    meas.zmp_in_world,
-                    out.pattern.zmp_ref_in_world,
-                    out.pattern.zmp_in_world,
-                    meas.com_in_world,
-                    out.com_target_in_world,
-                    meas.support_polygon_in_world,
+                    out.time, session.sim.data, meas.zmp_in_world,
+                    out.pattern.zmp_ref_in_world, out.pattern.zmp_in_world, meas.com_in_world,
+                    out.com_target_in_world, meas.support_polygon_in_world,
                     trace.feet_targets[-1],
                 )
             if on_tick is not None:

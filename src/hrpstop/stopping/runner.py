@@ -1,11 +1,9 @@
 """Closed-loop stop runs in MuJoCo: a session that can be snapshotted, and the stop run.
 
-A :class:`Session` is the robot's walking controller and simulator ticking
-together (the loop of :func:`hrpstop.trial.run_plan`: controller tick, servo
-step, measurement, stabilizer feedback), on any scene model (e.g. one with an
-obstacle). :meth:`Session.snapshot` / :meth:`Session.restore` save and return to
-a tick exactly (the physics and the controller continue bit for bit), so a sweep
-walks once and starts every trial from the command tick.
+The closed loop itself is :class:`hrpstop.session.Session` (re-exported here):
+the robot's walking controller and simulator ticking together, on any scene
+model (e.g. one with an obstacle), with snapshots so a sweep walks once and
+starts every trial from the command tick.
 
 :func:`stop_run` runs one stop: it ticks until the trigger fires, commands the
 stop, and goes on until the robot rests (the ZMP reference at its rest point and
@@ -22,20 +20,18 @@ from typing import Any
 
 import numpy as np
 
-from hrpstop.errors import SimulationError
-from hrpstop.gait import FootstepPlan
-from hrpstop.robots import loading
-from hrpstop.robots.description import RobotDescription
-from hrpstop.sim import Measurement, Simulator
+from hrpstop.session import Session, SessionSnapshot
+from hrpstop.sim import Measurement
 from hrpstop.stopping.controller import StopController, StopOutcome
-from hrpstop.trial import SETTLE_TIME, Trace
-from hrpstop.walking import TickOutput, WalkingConfig, WalkingController
+from hrpstop.trial import Trace
+from hrpstop.walking import TickOutput
 
 __all__ = [
     "MAX_AFTER_END",
     "REST_HOLD",
     "REST_SPEED",
     "Session",
+    "SessionSnapshot",
     "StopMetrics",
     "StopRun",
     "stop_run",
@@ -47,101 +43,6 @@ MAX_AFTER_END = 2.0  # [s] longest run after the reference came to rest
 
 Trigger = Callable[["Session", TickOutput, Measurement], bool]
 Hook = Callable[["Session", TickOutput, Measurement], str | None]
-
-
-@dataclass
-class SessionSnapshot:
-    """A saved tick of a :class:`Session` (controller state, physics state, last tick)."""
-
-    controller: dict
-    sim: np.ndarray
-    last_out: TickOutput | None
-    last_meas: Measurement | None
-    ticks: int
-
-
-class Session:
-    """A walking controller driving the simulated robot, tick by tick.
-
-    Args:
-        robot: The robot.
-        plan: The footstep plan to walk.
-        config: Walking-controller parameters.
-        model: Scene model to simulate (default: the robot's plain scene).
-        settle: Stand under servo control this long before the plan's clock starts [s].
-    """
-
-    def __init__(
-        self,
-        robot: RobotDescription,
-        plan: FootstepPlan,
-        config: WalkingConfig | None = None,
-        model: Any = None,
-        settle: float = SETTLE_TIME,
-    ) -> None:
-        self.robot = robot
-        self.controller = WalkingController(robot, loading.pinocchio_model(robot), plan, config)
-        self.sim = Simulator(robot, control_dt=self.controller.dt, model=model)
-        self.sim.reset(self.controller.initial_q)
-        hold = self.controller.ik.joint_angles()
-        for _ in range(round(settle / self.controller.dt)):
-            self.sim.step(hold)
-        self.last_out: TickOutput | None = None
-        self.last_meas: Measurement | None = self.sim.measure()
-        self.ticks = 0
-
-    @property
-    def dt(self) -> float:
-        """Control period [s]."""
-        return self.controller.dt
-
-    @property
-    def time(self) -> float:
-        """Plan-clock time of the controller [s]."""
-        return self.controller.generator.time
-
-    def tick(self) -> tuple[TickOutput, Measurement]:
-        """One control period: controller, servos, sensors, stabilizer feedback."""
-        c = self.controller
-        out = c.tick()
-        self.sim.step(out.ik.joint_angles, out.ik.joint_velocities)
-        meas = self.sim.measure()
-        feedback = getattr(c, "feedback", None)  # the stabilizer's input, when there is one
-        if feedback is not None:
-            feedback(meas)
-        self.last_out, self.last_meas = out, meas
-        self.ticks += 1
-        return out, meas
-
-    def advance_to(self, time: float) -> Measurement:
-        """Tick until the plan clock reaches ``time`` [s]; return the last measurement."""
-        n = round((time - self.time) / self.dt)
-        if n < 0:
-            raise SimulationError(f"cannot advance to t={time} s: already at t={self.time} s")
-        for _ in range(n):
-            _, meas = self.tick()
-            if meas.fell:
-                raise SimulationError(
-                    f"the robot fell while walking to t={time} s: {meas.fall_reason}"
-                )
-        assert self.last_meas is not None
-        return self.last_meas
-
-    def snapshot(self) -> SessionSnapshot:
-        """Save this tick."""
-        return SessionSnapshot(
-            self.controller.snapshot(),
-            self.sim.snapshot(),
-            self.last_out,
-            self.last_meas,
-            self.ticks,
-        )
-
-    def restore(self, snap: SessionSnapshot) -> None:
-        """Return to a saved tick (the snapshot stays usable)."""
-        self.controller.restore(snap.controller)
-        self.sim.restore(snap.sim)
-        self.last_out, self.last_meas, self.ticks = snap.last_out, snap.last_meas, snap.ticks
 
 
 @dataclass(frozen=True)
