@@ -182,3 +182,15 @@ def test_fast_measurement_equals_the_sensing_module(kairo, pin_model):
             expected = convex_hull(fast[3][contact].reshape(-1, 2))
             np.testing.assert_allclose(np.sort(poly, axis=0), np.sort(expected, axis=0), atol=1e-12)
     assert seen_single and seen_double
+
+
+def test_replan_right_after_liftoff_still_lifts_the_foot():
+    traj = FootTrajectory(np.array([0.0, -0.1, 0.0, 0.0]))
+    traj.add_swing(0.0, 0.8, np.array([0.4, -0.1, 0.0, 0.0]), height=0.04)
+    p0, v0 = traj.sample(0.02)
+    traj.replan(0.02, 1.2, np.array([-0.2, -0.1, 0.0, 0.0]), lift_height=0.04)
+    p1, v1 = traj.sample(0.02 + 1e-9)
+    np.testing.assert_allclose(p1, p0, atol=1e-7)
+    np.testing.assert_allclose(v1, v0, atol=1e-5)
+    peak = max(traj.sample(t)[0][2] for t in np.linspace(0.02, 1.2, 200))
+    assert 0.03 < peak < 0.06

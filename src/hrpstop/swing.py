@@ -61,13 +61,38 @@ class MinJerkSwing:
 
 @dataclass(frozen=True)
 class CubicSegment:
-    """Cubic Hermite from (``p0``, ``v0``) at ``t0`` to (``p1``, 0) at ``t1``, per coordinate."""
+    """Cubic Hermite from (``p0``, ``v0``) at ``t0`` to (``p1``, 0) at ``t1``, per coordinate.
+
+    ``lift`` adds ``lift · 64 τ³ (1-τ)³`` to the height: zero value and velocity at
+    both ends, so continuity is kept, while a foot re-planned just after lift-off
+    still clears the floor instead of sliding to its new landing.
+    """
 
     p0: np.ndarray  # (4,)
     v0: np.ndarray  # (4,) per second
     p1: np.ndarray  # (4,)
     t0: float  # [s]
     t1: float  # [s]
+    lift: float = 0.0  # [m]
+
+    @classmethod
+    def toward(
+        cls,
+        p0: np.ndarray,
+        v0: np.ndarray,
+        p1: np.ndarray,
+        t0: float,
+        t1: float,
+        lift_height: float,
+    ) -> CubicSegment:
+        """The re-plan segment whose height peaks near ``lift_height`` above the landing.
+
+        Only a foot still rising (or at rest) gets the lift; one already coming down
+        lands along the plain cubic.
+        """
+        rising = float(v0[2]) >= 0.0
+        lift = max(0.0, lift_height - max(0.0, float(p0[2] - p1[2]))) if rising else 0.0
+        return cls(p0, v0, p1, t0, t1, lift)
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Pose (x, y, z, yaw) and its rate at ``t`` (clamped to [t0, t1])."""
@@ -81,6 +106,9 @@ class CubicSegment:
         dh01 = (-6 * tau**2 + 6 * tau) / duration
         pose = h00 * self.p0 + h10 * duration * self.v0 + h01 * self.p1
         rate = dh00 * self.p0 + dh10 * duration * self.v0 + dh01 * self.p1
+        if self.lift:
+            pose[2] += 64.0 * self.lift * tau**3 * (1.0 - tau) ** 3
+            rate[2] += 192.0 * self.lift * tau**2 * (1.0 - tau) ** 2 * (1.0 - 2.0 * tau) / duration
         if pose[2] < self.p1[2]:  # never below the landing height (no digging into the floor)
             pose[2], rate[2] = self.p1[2], 0.0
         return pose, rate
@@ -116,10 +144,14 @@ class FootTrajectory:
         self._append(t0, MinJerkSwing(start, end, t0, t1, height))
         self._append(t1, Stance(end))
 
-    def replan(self, t: float, t_land: float, end_xyz_yaw: np.ndarray) -> CubicSegment:
+    def replan(
+        self, t: float, t_land: float, end_xyz_yaw: np.ndarray, lift_height: float = 0.0
+    ) -> CubicSegment:
         """From ``t`` on, go to ``end_xyz_yaw`` landing at ``t_land`` with a cubic spline.
 
         Position and velocity are continuous at ``t``; segments after ``t`` are dropped.
+        With ``lift_height`` [m] the foot clears the floor by about that much on its
+        way (see :class:`CubicSegment`).
 
         Returns:
             The new cubic segment (for checking its speed).
@@ -131,7 +163,7 @@ class FootTrajectory:
             )
         p0, v0 = self.sample(t)
         end = np.asarray(end_xyz_yaw, dtype=float)
-        seg = CubicSegment(p0, v0, end, t, t_land)
+        seg = CubicSegment.toward(p0, v0, end, t, t_land, lift_height)
         self._append(t, seg)
         self._append(t_land, Stance(end))
         return seg

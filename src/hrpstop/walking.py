@@ -166,7 +166,9 @@ class WalkingController:
         for side, traj in self.feet.items():
             current = self._swinging_step(plan, side, t)
             if current is not None and traj.is_swinging(t):
-                replanned[side] = traj.replan(t, current.landing_time, _pose4(current.target))
+                replanned[side] = traj.replan(
+                    t, current.landing_time, _pose4(current.target), self.config.lift_height
+                )
             else:
                 traj.hold(t)
         self._add_swings(plan, after=t)
@@ -197,7 +199,9 @@ class WalkingController:
             if step is None or not traj.is_swinging(t):
                 continue
             p0, v0 = traj.sample(t)
-            seg = CubicSegment(p0, v0, _pose4(step.target), t, step.landing_time)
+            seg = CubicSegment.toward(
+                p0, v0, _pose4(step.target), t, step.landing_time, self.config.lift_height
+            )
             cols, limits = self._leg_columns[side]
             jac = self.ik.foot_jacobian(side)[:, cols]
             for tt in np.linspace(t, step.landing_time, n_samples):
