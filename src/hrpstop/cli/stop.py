@@ -37,6 +37,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--map", default=None, help="criteria map file (default: built and cached)")
     p.add_argument("--robot", default=None, help="robot name (default: the default robot)")
     p.add_argument("--steps", type=int, default=8, help="full-length steps of the walk")
+    p.add_argument(
+        "--disturbance",
+        default=None,
+        metavar="SPEC",
+        help="disturbance, e.g. 'push=12,push_dir=1.57,push_time=0.1,mass_error=0.05,"
+        "friction=0.6,ft_noise=5,seed=1' (push timed from the stop command; keys: push, "
+        "push_dir, push_time, push_duration, mass_error, com_error, ft_noise, ft_delay, "
+        "friction, floor_tilt, step_height, step_at, seed)",
+    )
     p.add_argument("--rrd", default=None, help="write a Rerun recording to this path")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_run)
@@ -51,6 +60,11 @@ def _run(args: argparse.Namespace) -> int:
     if args.list_methods:
         print("\n".join(list_methods()))
         return 0
+    disturbance = None
+    if args.disturbance is not None:
+        from hrpstop.disturbances import parse_disturbance
+
+        disturbance = parse_disturbance(args.disturbance)  # before any simulation
     obstacle = None
     if args.obstacle_at is not None or args.obstacle_distance is not None:
         from hrpstop.stopping.obstacle import ObstacleSpec
@@ -75,6 +89,7 @@ def _run(args: argparse.Namespace) -> int:
         obstacle=obstacle,
         s1_request=args.s1,
         map_path=args.map,
+        disturbance=disturbance,
     )
     if args.json:
         emit_json(result)

@@ -13,6 +13,12 @@ Two methods that install the same plan at the same tick (e.g. every method in
 double support, where all stop in place, or ``map3d`` and ``online`` when they
 agree) would run the identical deterministic trial: it is simulated once and its
 row is shared (``shared_with`` names the method whose run it is).
+
+With a :class:`~hrpstop.disturbances.Disturbance` (``SweepConfig.disturbance``)
+every trial is disturbed the same way: model error, floor and sensor noise act
+from the start of the walk, and the push comes ``push_time`` after each
+trial's own command tick. (Random disturbances, drawn per trial, are the Monte
+Carlo of :mod:`hrpstop.robustness`.)
 """
 
 from __future__ import annotations
@@ -32,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from hrpstop.atomic import atomic_path, atomic_write_text
+from hrpstop.disturbances import Disturbance
 from hrpstop.errors import ConfigError
 from hrpstop.gait import straight_walk
 from hrpstop.robots.registry import get_robot, list_robots
@@ -66,6 +73,7 @@ COLUMNS = (
     "at_rest",
     "steps_after_command",
     "shared_with",
+    "push_applied",
     "trial_wall_s",
 )
 
@@ -84,6 +92,8 @@ class SweepConfig:
         workers: Worker processes.
         chunk: Command ticks per task.
         map_path: Criteria map file (default: the disk cache).
+        disturbance: The same disturbance in every trial (push timed from each
+            trial's command), or None.
     """
 
     methods: tuple[str, ...] = ALL_METHODS
@@ -95,6 +105,7 @@ class SweepConfig:
     workers: int = 2
     chunk: int = 6
     map_path: str | None = None
+    disturbance: Disturbance | None = None
 
     def __post_init__(self) -> None:
         known = list_methods()
@@ -128,7 +139,8 @@ def _init_worker(cfg: SweepConfig) -> None:
     robot = get_robot(list_robots()[0] if cfg.robot is None else cfg.robot)
     walk = walk_params_for(robot, cfg.n_steps)
     plan = straight_walk(walk)
-    session = Session(robot, plan)
+    # No push while walking to the commands: each trial starts its own push clock.
+    session = Session(robot, plan, disturbance=cfg.disturbance, push_reference_time=math.inf)
     t0, _ = command_grid(plan, cfg.first_step, session.dt)
     session.advance_to(t0)
     methods = {m: prepare_method(m, session, walk, cfg.map_path) for m in cfg.methods}
@@ -138,7 +150,20 @@ def _init_worker(cfg: SweepConfig) -> None:
     )  # fmt: skip
 
 
-def _row(method: str, t_cycle: float, result: Any, shared: str | None, wall: float) -> dict:
+def _start_push_clock(session: Session) -> None:
+    """Time the disturbance's push from this tick (the command)."""
+    if session.disturbance is not None:
+        session.disturbance.reference_time = session.time
+
+
+def _row(
+    method: str,
+    t_cycle: float,
+    result: Any,
+    shared: str | None,
+    wall: float,
+    pushed: float | None = None,
+) -> dict:
     m = result.metrics
     o = result.outcome
     choice = o.choice
@@ -165,6 +190,7 @@ def _row(method: str, t_cycle: float, result: Any, shared: str | None, wall: flo
         "at_rest": m.at_rest,
         "steps_after_command": m.steps_after_command,
         "shared_with": shared,
+        "push_applied": pushed,
         "trial_wall_s": wall,
     }
 
@@ -180,6 +206,7 @@ def _run_ticks(ticks: list[int]) -> tuple[list[dict], int]:
         session.advance_to(w["t0"] + k * session.dt)
         snap = session.snapshot()
         done: dict[Any, tuple[str, Any]] = {}
+        done_push: dict[Any, float | None] = {}
         for name in cfg.methods:
             session.restore(snap)
             wall = time.perf_counter()
@@ -191,15 +218,20 @@ def _run_ticks(ticks: list[int]) -> tuple[list[dict], int]:
                 # The same plan from the same state: the identical trial. Keep this
                 # method's own decision fields, share the measured ones.
                 result = type(result)(first, result.metrics, result.trace, result.events)
-                rows.append(_row(name, k * session.dt, result, owner, 0.0))
+                rows.append(_row(name, k * session.dt, result, owner, 0.0, done_push[key]))
                 continue
             session.restore(snap)
+            _start_push_clock(session)
             stopper = StopController(session.controller, w["methods"][name])
             end = session.controller.plan.end_time + MAX_AFTER_END + 5.0
             result = stop_run(session, stopper, None, timeout=end, record_trace=False)
             simulated += 1
             done[key] = (name, result)
-            rows.append(_row(name, k * session.dt, result, None, time.perf_counter() - wall))
+            pushed = None if session.disturbance is None else float(session.disturbance.pushed)
+            done_push[key] = pushed
+            rows.append(
+                _row(name, k * session.dt, result, None, time.perf_counter() - wall, pushed)
+            )
         session.restore(snap)
     return rows, simulated
 
@@ -251,6 +283,7 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
         dt=probe.dt,
         robot=robot.name,
         cpu_count=os.cpu_count(),
+        disturbance=None if cfg.disturbance is None else cfg.disturbance.to_dict(),
     )
     return {"rows": rows, "summary": summary}
 

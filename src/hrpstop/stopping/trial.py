@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from hrpstop.disturbances import Disturbance
 from hrpstop.gait import FootstepPlan, straight_walk
 from hrpstop.robots.registry import get_robot, list_robots
 from hrpstop.stopping.controller import StopController, StopOutcome
@@ -50,6 +51,10 @@ class TrialResult:
         decision: Method-specific decision details (t_f, interval, ...).
         obstacle: Obstacle facts (clearance, touched), when there was one.
         rrd: Recording path, if one was written.
+        disturbance: The trial's disturbance parameters
+            (:meth:`hrpstop.disturbances.Disturbance.to_dict`), None when undisturbed.
+        push_applied: Impulse actually applied at the waist [N s] (less than asked
+            when the run ended first).
     """
 
     robot: str
@@ -69,6 +74,8 @@ class TrialResult:
     decision: dict[str, Any] = field(default_factory=dict)
     obstacle: dict[str, Any] | None = None
     rrd: str | None = None
+    disturbance: dict[str, Any] | None = None
+    push_applied: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Flat JSON-ready dict (the metrics at the top level)."""
@@ -97,11 +104,13 @@ def result_of(
     run: StopRun,
     obstacle: dict[str, Any] | None = None,
     rrd: str | None = None,
+    session: Session | None = None,
 ) -> TrialResult:
-    """The :class:`TrialResult` of a finished run."""
+    """The :class:`TrialResult` of a finished run (``session``: for its disturbance)."""
     o: StopOutcome | None = run.outcome
     choice = None if o is None else o.choice
     finite = choice is not None and math.isfinite(choice.s1)
+    dist = None if session is None else session.disturbance
     return TrialResult(
         robot=robot,
         method=method,
@@ -120,6 +129,8 @@ def result_of(
         decision={} if o is None else dict(o.details),
         obstacle=obstacle,
         rrd=rrd,
+        disturbance=None if dist is None else dist.d.to_dict(),
+        push_applied=None if dist is None else float(dist.pushed),
     )
 
 
@@ -135,6 +146,7 @@ def run_stop_trial(
     s1_request: float | None = None,
     config: Any = None,
     map_path: str | None = None,
+    disturbance: Disturbance | None = None,
 ) -> dict[str, Any]:
     """Walk, command a stop, and report (the dict of :meth:`TrialResult.to_dict`).
 
@@ -152,6 +164,10 @@ def run_stop_trial(
         s1_request: Wished foothold [m] (the admissible s1 nearest it is taken).
         config: :class:`hrpstop.walking.WalkingConfig` of the walking controller.
         map_path: Criteria map file for ``map3d``/``map2d`` (default: the disk cache).
+        disturbance: Pushes, model error, F/T noise/delay, floor changes
+            (:class:`hrpstop.disturbances.Disturbance`). Model, floor and sensor
+            disturbances act from the start of the walk; the push timing counts from
+            the stop command. Recorded in the result (``disturbance``, ``push_applied``).
 
     Raises:
         ConfigError: Unknown method (the message lists them), bad times or obstacle.
@@ -177,12 +193,26 @@ def run_stop_trial(
         trigger_time = None
     else:
         trigger_time = command_time(plan, dt, tc=tc, step=step, at=at)
-    session = Session(robot, plan, config, model=model)
+    if disturbance is not None and model is not None and disturbance.changes_model:
+        raise ConfigError(
+            "an obstacle scene cannot be combined with a model/floor disturbance "
+            f"(mass_error, com_error, friction, floor_tilt, step_height): {disturbance}"
+        )
+    # The push counts from the command; an obstacle's command time is known only when
+    # the rangefinder fires, so the reference is set then (see below).
+    session = Session(
+        robot,
+        plan,
+        config,
+        model=model,
+        disturbance=disturbance,
+        push_reference_time=math.inf if trigger_time is None else trigger_time,
+    )
     stop_method = prepare_method(method, session, walk, map_path)
     stopper = StopController(session.controller, stop_method)
     if obstacle is not None:
         watcher = ObstacleWatcher(session, obstacle, plan)
-        trigger = watcher.trigger
+        trigger = _push_at_command(session, watcher.trigger)
         hooks = (watcher.hook,)
         timeout = plan.steps[-1].landing_time
     else:
@@ -210,5 +240,17 @@ def run_stop_trial(
     if recorder is not None:
         recorder.close()
     facts = None if watcher is None else watcher.report(run)
-    result = result_of(robot.name, method, run, facts, rrd_path)
+    result = result_of(robot.name, method, run, facts, rrd_path, session)
     return result.to_dict()
+
+
+def _push_at_command(session: Session, trigger: Any) -> Any:
+    """``trigger``, which also starts the disturbance's push clock when it fires."""
+
+    def fire(s: Session, out: Any, meas: Any) -> bool:
+        fired = bool(trigger(s, out, meas))
+        if fired and session.disturbance is not None:
+            session.disturbance.reference_time = s.time
+        return fired
+
+    return fire
