@@ -153,7 +153,7 @@ class DaskBackend(Backend):
 
         self._futures = [self._client.submit(fn, *a, pure=False) for a in args]
         try:
-            for fut in dask_completed(self._futures):
+            for fut in dask_completed(self._futures, loop=self._client.loop):
                 yield fut.result()
                 fut.release()
         finally:
@@ -180,7 +180,7 @@ class DaskBackend(Backend):
 def open_backend(workers: int = 2, scheduler: str | None = None) -> Backend:
     """The backend for ``--workers``/``--scheduler`` (connects now, before any trial)."""
     if scheduler is not None:
-        return DaskBackend(scheduler)
+        return DaskBackend(scheduler, CONNECT_TIMEOUT)
     if workers < 1:
         raise ConfigError(f"workers={workers} must be >= 1")
     return InlineBackend() if workers == 1 else PoolBackend(workers)
