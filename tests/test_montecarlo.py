@@ -226,3 +226,10 @@ def test_cli_monte_carlo_runs_and_prints_json(tmp_path, capsys):
 def test_hrpstop_error_family():
     assert issubclass(OutputFolderError, HrpstopError)
     assert np.isfinite(wilson_interval(1, 3)[0])
+
+
+def test_push_direction_sectors():
+    from hrpstop.robustness.summary import _sector
+
+    got = [_sector(a) for a in (0.0, 0.7, 1.6, -1.6, 3.1, -3.1, 2 * math.pi)]
+    assert got == ["forward", "forward", "left", "right", "backward", "backward", "forward"]

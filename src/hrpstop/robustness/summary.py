@@ -28,14 +28,16 @@ from hrpstop.robustness.wilson import Rate
 
 __all__ = ["SECTORS", "flat_rows", "push_edges", "summarize", "write_summary"]
 
-#: Push-direction sectors [rad] (0 = forward along the walk, π/2 = to the left).
+#: Push-direction sectors [rad] (0 = forward along the walk, π/2 = to the left), as
+#: half-open ranges of the direction wrapped into [-π/4, 7π/4).
 SECTORS = (
     ("forward", -math.pi / 4, math.pi / 4),
     ("left", math.pi / 4, 3 * math.pi / 4),
-    ("right", -3 * math.pi / 4, -math.pi / 4),
     ("backward", 3 * math.pi / 4, 5 * math.pi / 4),
+    ("right", 5 * math.pi / 4, 7 * math.pi / 4),  # i.e. [-3π/4, -π/4)
 )
 REFERENCE = "map3d"
+TC_BINS = 4  # [1] bins of the command time over single support
 
 
 def push_edges(cfg: Any, bins: int) -> list[float]:
@@ -60,7 +62,7 @@ def _sector(direction: float) -> str:
     for name, lo, hi in SECTORS:
         if lo <= a < hi:
             return name
-    return "backward"
+    return "right"  # rounding at 7π/4
 
 
 def _rate(outcomes: list[bool]) -> dict[str, Any]:
@@ -118,8 +120,24 @@ def summarize(lines: list[dict], cfg: Any, bins: int = 6) -> dict[str, Any]:
         ]
         for m in methods
     }  # fmt: skip
+    ss = _single_support(cfg)
+    tc_edges = [round(ss * i / TC_BINS, 9) for i in range(TC_BINS + 1)]
+
+    def tc_bin(ln: dict) -> int | None:
+        r = ln["results"][methods[0]]
+        if r["phase"] != "single" or r["tc"] is None:
+            return None
+        return min(int(r["tc"] / ss * TC_BINS), TC_BINS - 1)
+
+    out["single_support_by_tc"] = table(tc_bin, list(range(TC_BINS)))
+    for m in methods:
+        for row in out["single_support_by_tc"][m]:
+            b = row.pop("group")
+            row["tc"] = [tc_edges[b], tc_edges[b + 1]]
     if REFERENCE in methods:
-        out["paired_vs_map3d"] = {m: _paired(valid, m, edges) for m in methods if m != REFERENCE}
+        out["paired_vs_map3d"] = {
+            m: _paired(valid, m, edges, tc_bin, tc_edges) for m in methods if m != REFERENCE
+        }
     travel = {}
     for m in methods:
         t = [ln["results"][m]["com_travel_after_command"] for ln in single
@@ -131,7 +149,15 @@ def summarize(lines: list[dict], cfg: Any, bins: int = 6) -> dict[str, Any]:
     return out
 
 
-def _paired(valid: list[dict], other: str, edges: list[float]) -> dict[str, Any]:
+def _single_support(cfg: Any) -> float:
+    from hrpstop.robustness.montecarlo import _walk
+
+    return float(_walk(cfg.robot, cfg.n_steps)[1].single_support)
+
+
+def _paired(
+    valid: list[dict], other: str, edges: list[float], tc_bin: Any, tc_edges: list[float]
+) -> dict[str, Any]:
     def counts(sel: list[dict]) -> dict[str, int]:
         c = {"both_survive": 0, "only_map3d_survives": 0, f"only_{other}_survives": 0,
              "both_fall": 0}  # fmt: skip
@@ -158,6 +184,10 @@ def _paired(valid: list[dict], other: str, edges: list[float]) -> dict[str, Any]
         s[0]: counts([ln for ln in valid if _sector(ln["disturbance"]["push_dir"]) == s[0]])
         for s in SECTORS
     }
+    res["single_support_by_tc"] = [
+        dict(counts([ln for ln in valid if tc_bin(ln) == b]), tc=[tc_edges[b], tc_edges[b + 1]])
+        for b in range(len(tc_edges) - 1)
+    ]
     res["by_phase"] = {
         p: counts([ln for ln in valid if ln["results"][REFERENCE]["phase"] == p])
         for p in sorted({ln["results"][REFERENCE]["phase"] for ln in valid})
@@ -226,6 +256,11 @@ def markdown(summary: dict[str, Any], params: dict[str, Any], run: dict[str, Any
     grid("By push magnitude (all command times)", summary["by_push"], push_label)
     grid("By push magnitude, commands in single support", summary["single_support_by_push"],
          push_label)  # fmt: skip
+    grid(
+        "By command time in single support (t_c on the step's phase clock)",
+        summary["single_support_by_tc"],
+        lambda r: f"t_c {r['tc'][0]:.2f}-{r['tc'][1]:.2f} s",
+    )
     grid("By gait phase at the command", summary["by_phase"], lambda r: str(r["group"]))
     grid("By push direction", summary["by_direction"], lambda r: str(r["group"]))
     paired = summary.get("paired_vs_map3d", {})
@@ -243,6 +278,20 @@ def markdown(summary: dict[str, Any], params: dict[str, Any], run: dict[str, Any
                      f"{r['only_map3d_survives']}/{r[f'only_{m}_survives']}"
                      for r in p["by_push"]]  # fmt: skip
             lines.append("; ".join(parts))
+            lines.extend(
+                ["", f"{m} against map3d by t_c in single support (only map3d / only {m}):", ""]
+            )
+            parts = [
+                f"{r['tc'][0]:.2f}-{r['tc'][1]:.2f} s: "
+                f"{r['only_map3d_survives']}/{r[f'only_{m}_survives']}"
+                for r in p["single_support_by_tc"]
+            ]
+            lines.append("; ".join(parts))
+            parts = [
+                f"{d}: {c['only_map3d_survives']}/{c[f'only_{m}_survives']}"
+                for d, c in p["by_direction"].items()
+            ]
+            lines.extend(["", "... by push direction: " + "; ".join(parts)])
     lines.extend(["", "![success against push](success_vs_push.png)", ""])
     return "\n".join(lines)
 
