@@ -120,6 +120,7 @@ class Simulator:
         self._base_body = self.model.body(robot.base_body).id
         self._floor = self.sensing.floor_geom
         self._sole_geoms = {self.model.geom(f.sole_geom).id for f in robot.feet}
+        self._sole_geom_ids = np.array(sorted(self._sole_geoms))
         self._nominal_base_height = robot.base_height
         self._kv_over_kp = np.array([g.kv / g.kp for g in robot.servo_gains])
         self._fast = self._fast_tables()
@@ -192,13 +193,15 @@ class Simulator:
 
     def _illegal_contact(self) -> str | None:
         d = self.data
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            if self._floor in (g1, g2):
-                other = g2 if g1 == self._floor else g1
-                if other not in self._sole_geoms:
-                    return f"{self.model.geom(other).name or other} touched the floor"
+        ncon = d.ncon
+        if not ncon:
+            return None
+        g1, g2 = d.contact.geom1[:ncon], d.contact.geom2[:ncon]
+        other = np.where(g1 == self._floor, g2, g1)
+        bad = ((g1 == self._floor) | (g2 == self._floor)) & ~np.isin(other, self._sole_geom_ids)
+        if bad.any():
+            geom = int(other[np.argmax(bad)])
+            return f"{self.model.geom(geom).name or geom} touched the floor"
         return None
 
     def _feet_fast(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -141,6 +141,11 @@ class WholeBodyIK:
             dtype=int,
         )
         self._half_sitting = np.asarray(robot.half_sitting, dtype=float)
+        # Posture task rows (weighted selection of the upper-body joints), built once.
+        self._posture_rows = np.zeros((self._upper.size, model.nv))
+        self._posture_rows[np.arange(self._upper.size), self._joint_v[self._upper]] = (
+            self.gains.posture_weight
+        )
 
     # ---- kinematics helpers ------------------------------------------------------------
     def update(self, q: np.ndarray | None = None) -> None:
@@ -214,10 +219,8 @@ class WholeBodyIK:
             rows.append(g.angular_momentum * self.data.Ag[3:] / self.mass)
             rhs.append(np.zeros(3))
         if self._upper.size:
-            sel = np.zeros((self._upper.size, nv))
-            sel[np.arange(self._upper.size), self._joint_v[self._upper]] = 1.0
             q_err = self._half_sitting[self._upper] - self.q[self._joint_q[self._upper]]
-            rows.append(g.posture_weight * sel)
+            rows.append(self._posture_rows)
             rhs.append(g.posture_weight * g.posture * q_err)
         j2 = np.vstack(rows)
         b2 = np.concatenate(rhs)
