@@ -147,6 +147,10 @@ def test_interrupted_run_resumes_without_redoing_or_losing_trials(tmp_path):
 
     summary = json.loads((out / "robustness.json").read_text())
     assert summary["trials"] == 5 and summary["key"] == cfg.key()
+    runs = [json.loads(t) for t in (out / "runs.jsonl").read_text().splitlines()]
+    assert [r["trials"] for r in runs] == [2, 2, 1] == [
+        r["trials"] for r in summary["run"]["invocations"]
+    ]
     for m in cfg.methods:
         s = summary["methods"][m]
         assert s["trials"] + summary["walk_fell"] == 5 and s["low"] <= s["rate"] <= s["high"]
@@ -226,6 +230,14 @@ def test_cli_monte_carlo_runs_and_prints_json(tmp_path, capsys):
 def test_hrpstop_error_family():
     assert issubclass(OutputFolderError, HrpstopError)
     assert np.isfinite(wilson_interval(1, 3)[0])
+
+
+def test_mcnemar_exact():
+    from hrpstop.robustness.summary import mcnemar_exact
+
+    assert mcnemar_exact(0, 0) == 1.0 and mcnemar_exact(3, 3) == 1.0
+    assert mcnemar_exact(0, 6) == pytest.approx(2 / 64)
+    assert mcnemar_exact(9, 23) == mcnemar_exact(23, 9) and mcnemar_exact(9, 23) < 0.05
 
 
 def test_push_direction_sectors():

@@ -22,6 +22,7 @@ Output folder:
   trial count, so a rerun with more trials extends the run);
 * ``trials.jsonl``: one line per trial, appended and flushed as each finishes; a
   rerun reads it and runs only the missing trials. Sorted by trial index at the end;
+* ``runs.jsonl``: one line per invocation (backend, workers, trials run, wall time);
 * ``robustness.json``, ``robustness.md``, ``trials.csv``, ``success_vs_push.png``:
   the summary (:mod:`hrpstop.robustness.summary`), written atomically at the end.
 """
@@ -63,6 +64,7 @@ FORMAT = "hrpstop-montecarlo/1"
 DEFAULT_METHODS = ("map3d", "map2d", "finish-step", "capture-point")
 PARAMS_FILE = "params.json"
 TRIALS_FILE = "trials.jsonl"
+RUNS_FILE = "runs.jsonl"
 _FOREIGN = ("sweep.jsonl", "summary.json", "robustness.json", TRIALS_FILE)
 
 
@@ -467,23 +469,30 @@ def run_montecarlo(
         wall = time.perf_counter()
         bar = tqdm(total=len(todo), desc="Monte Carlo trials", unit="trial",
                    file=sys.stderr, disable=not progress)  # fmt: skip
-        with open(path, "a", encoding="utf-8") as stream:
-            for line in backend.run(run_trial, [(cfg, i) for i in todo]):
-                stream.write(_dump(line) + "\n")
-                stream.flush()
-                os.fsync(stream.fileno())
-                done.setdefault(line["trial"], line)
-                bar.update(1)
-                if on_trial is not None:
-                    on_trial(line)
-        bar.close()
-        wall = time.perf_counter() - wall
         facts = backend.describe()
+        ran = 0
+        try:
+            with open(path, "a", encoding="utf-8") as stream:
+                for line in backend.run(run_trial, [(cfg, i) for i in todo]):
+                    stream.write(_dump(line) + "\n")
+                    stream.flush()
+                    os.fsync(stream.fileno())
+                    done.setdefault(line["trial"], line)
+                    ran += 1
+                    bar.update(1)
+                    if on_trial is not None:
+                        on_trial(line)
+        finally:  # a log of every invocation, interrupted or not (wall times add up)
+            bar.close()
+            wall = time.perf_counter() - wall
+            record = dict(facts, wall_s=round(wall, 3), trials=ran, cpu_count=os.cpu_count())
+            with open(out / RUNS_FILE, "a", encoding="utf-8") as log:
+                log.write(json.dumps(record, sort_keys=True) + "\n")
     ordered = [done[i] for i in sorted(done)]
     atomic_write_text(path, "".join(_dump(line) + "\n" for line in ordered))
     lines = [line for line in ordered if line["trial"] < cfg.trials]
     result: dict[str, Any] = {"lines": lines, "complete": len(lines) == cfg.trials}
-    run_facts = dict(facts, wall_s=wall, trials_run_now=len(todo), cpu_count=os.cpu_count())
+    run_facts = dict(facts, wall_s=wall, trials_run_now=ran, cpu_count=os.cpu_count())
     if result["complete"]:
         summary, files = write_summary(lines, cfg, out, bins=bins, run=run_facts)
         result.update(summary=summary, files=files)

@@ -26,7 +26,7 @@ from hrpstop.atomic import atomic_write_text
 from hrpstop.robustness.spec import Constant, Uniform
 from hrpstop.robustness.wilson import Rate
 
-__all__ = ["SECTORS", "flat_rows", "push_edges", "summarize", "write_summary"]
+__all__ = ["SECTORS", "flat_rows", "mcnemar_exact", "push_edges", "summarize", "write_summary"]
 
 #: Push-direction sectors [rad] (0 = forward along the walk, π/2 = to the left), as
 #: half-open ranges of the direction wrapped into [-π/4, 7π/4).
@@ -149,6 +149,15 @@ def summarize(lines: list[dict], cfg: Any, bins: int = 6) -> dict[str, Any]:
     return out
 
 
+def mcnemar_exact(b: int, c: int) -> float:
+    """Two-sided exact McNemar p-value of b against c discordant pairs (binomial, p = 1/2)."""
+    n = b + c
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, i) for i in range(min(b, c) + 1)) / 2.0**n
+    return min(1.0, 2.0 * tail)
+
+
 def _single_support(cfg: Any) -> float:
     from hrpstop.robustness.montecarlo import _walk
 
@@ -175,6 +184,9 @@ def _paired(
         return c
 
     res: dict[str, Any] = {"all": counts(valid)}
+    res["mcnemar_p"] = mcnemar_exact(
+        res["all"]["only_map3d_survives"], res["all"][f"only_{other}_survives"]
+    )
     res["by_push"] = [
         dict(counts([ln for ln in valid if _bin(ln["disturbance"]["push"], edges) == b]),
              push=[edges[b], edges[b + 1]])
@@ -212,6 +224,18 @@ def flat_rows(lines: list[dict], methods: list[str]) -> list[dict]:
     return rows
 
 
+def _run_text(run: dict[str, Any]) -> str:
+    runs = run.get("invocations")
+    if not runs:
+        return (f"- run: {run.get('backend')} with {run.get('workers')} workers, "
+                f"{run.get('wall_s', 0.0):.0f} s wall")  # fmt: skip
+    parts = [f"{r.get('backend')} x{r.get('workers')}: {r.get('trials')} trials in "
+             f"{r.get('wall_s', 0.0):.0f} s" for r in runs if r.get("trials")]  # fmt: skip
+    cores = max(r.get("cpu_count") or 0 for r in runs)
+    return (f"- wall time: {run['total_wall_s']:.0f} s for {run['total_trials_run']} trials "
+            f"on {cores} cores ({'; '.join(parts)})")  # fmt: skip
+
+
 def _cell(r: dict) -> str:
     return Rate(r["successes"], r["trials"]).text()
 
@@ -232,8 +256,7 @@ def markdown(summary: dict[str, Any], params: dict[str, Any], run: dict[str, Any
         f"- success: {summary['success']}; cells are `successes/trials rate [95 % Wilson "
         "interval]`",
         f"- walks that fell before the command (left out): {summary['walk_fell']}",
-        f"- run: {run.get('backend')} with {run.get('workers')} workers, "
-        f"{run.get('wall_s', 0.0):.0f} s wall for {run.get('trials_run_now')} trials run now",
+        _run_text(run),
         "",
         "## Per method",
         "",
@@ -266,12 +289,13 @@ def markdown(summary: dict[str, Any], params: dict[str, Any], run: dict[str, Any
     paired = summary.get("paired_vs_map3d", {})
     if paired:
         lines.extend(["", "## Paired against map3d (same draws)", "",
-                      "| method | both survive | only map3d | only the method | both fall |",
-                      "|---|---|---|---|---|"])  # fmt: skip
+                      "| method | both survive | only map3d | only the method | both fall "
+                      "| exact McNemar p |", "|---|---|---|---|---|---|"])  # fmt: skip
         for m, p in paired.items():
             c = p["all"]
             lines.append(f"| {m} | {c['both_survive']} | {c['only_map3d_survives']} | "
-                         f"{c[f'only_{m}_survives']} | {c['both_fall']} |")  # fmt: skip
+                         f"{c[f'only_{m}_survives']} | {c['both_fall']} | "
+                         f"{p['mcnemar_p']:.3f} |")  # fmt: skip
         for m, p in paired.items():
             lines.extend(["", f"{m} against map3d by push (only map3d / only {m}):", ""])
             parts = [f"{r['push'][0]:.0f}-{r['push'][1]:.0f}: "
@@ -303,7 +327,13 @@ def write_summary(
     from hrpstop.cli._common import to_jsonable
     from hrpstop.robustness.plots import plot_success
 
-    run = run or {}
+    run = dict(run or {})
+    runs_file = out / "runs.jsonl"
+    if runs_file.is_file():
+        runs = [json.loads(t) for t in runs_file.read_text().splitlines() if t.strip()]
+        run["invocations"] = runs
+        run["total_wall_s"] = sum(r.get("wall_s", 0.0) for r in runs)
+        run["total_trials_run"] = sum(r.get("trials", 0) for r in runs)
     summary = summarize(lines, cfg, bins)
     params = cfg.params()
     doc = {"params": params, "key": cfg.key(), "run": run, **summary}
