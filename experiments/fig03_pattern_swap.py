@@ -19,10 +19,9 @@ SCRIPT = "fig03_pattern_swap.py"
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--out", default="out/experiments", help="output folder (figures/, data/)")
-    p.add_argument("--quick", action="store_true", help="CI run (the same: it takes 1 s)")
-    return p.parse_args(argv)
+    from hrpstop.reproduction.results import experiment_parser
+
+    return experiment_parser(__doc__, "CI run (the same: it takes 1 s)").parse_args(argv)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -27,11 +27,9 @@ METHOD = "map3d"
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--out", default="out/experiments", help="output folder (figures/, data/)")
-    p.add_argument("--quick", action="store_true", help="shorter walk (CI)")
-    p.add_argument("--robot", default="kairo", help="robot (default kairo)")
-    return p.parse_args(argv)
+    from hrpstop.reproduction.results import experiment_parser
+
+    return experiment_parser(__doc__, "shorter walk (CI)", robot=True).parse_args(argv)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -28,10 +28,9 @@ T_F_NOTE = (
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--out", default="out/experiments", help="output folder (figures/, data/)")
-    p.add_argument("--quick", action="store_true", help="coarser grid (CI)")
-    return p.parse_args(argv)
+    from hrpstop.reproduction.results import experiment_parser
+
+    return experiment_parser(__doc__, "coarser grid (CI)").parse_args(argv)
 
 
 def fig9_threshold(cmap, tc: float) -> tuple[float | None, float | None]:

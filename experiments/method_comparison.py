@@ -34,9 +34,9 @@ QUICK_STRIDE = 30  # [ticks] --quick: every 30th command tick of the 360
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--out", default="out/experiments", help="output folder (figures/, data/)")
-    p.add_argument("--quick", action="store_true", help=f"--stride {QUICK_STRIDE} (CI)")
+    from hrpstop.reproduction.results import experiment_parser
+
+    p = experiment_parser(__doc__, f"--stride {QUICK_STRIDE} (CI)")
     p.add_argument(
         "--from",
         dest="source",

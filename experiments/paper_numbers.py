@@ -38,10 +38,9 @@ OPEN_PARAMS = (
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--out", default="out/experiments", help="output folder (figures/, data/)")
-    p.add_argument("--quick", action="store_true", help="fewer variants (CI)")
-    return p.parse_args(argv)
+    from hrpstop.reproduction.results import experiment_parser
+
+    return experiment_parser(__doc__, "fewer variants (CI)").parse_args(argv)
 
 
 def load_table_module():

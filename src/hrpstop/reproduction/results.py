@@ -14,6 +14,7 @@ differs, never a fitted correction.
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import os
@@ -29,6 +30,7 @@ __all__ = [
     "Comparison",
     "ExperimentResult",
     "data_dir",
+    "experiment_parser",
     "figures_dir",
     "jsonable",
     "load_result",
@@ -39,6 +41,18 @@ __all__ = [
 STATUSES = ("done", "pending", "failed")
 
 Value = float | int | bool | str | None
+
+
+def experiment_parser(
+    doc: str | None, quick_help: str, robot: bool = False, out_default: str = "out/experiments"
+) -> argparse.ArgumentParser:
+    """The argument skeleton of every experiment script: ``--out``, ``--quick``, ``--robot``."""
+    p = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--out", default=out_default, help="output folder (figures/, data/)")
+    p.add_argument("--quick", action="store_true", help=quick_help)
+    if robot:
+        p.add_argument("--robot", default="kairo", help="robot (default kairo)")
+    return p
 
 
 def figures_dir(out: str | os.PathLike[str]) -> Path:
