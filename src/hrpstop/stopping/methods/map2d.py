@@ -14,25 +14,19 @@ from typing import Any
 from hrpstop.maps.decision import nearest_on_grid, shortest_on_grid
 from hrpstop.maps.online import command_phase
 from hrpstop.stopping.methods import (
-    MethodContext,
     StepChoice,
-    StopMethod,
     original_step,
     register_method,
 )
-from hrpstop.stopping.methods.map3d import load_context_map
+from hrpstop.stopping.methods.map3d import Map3dMethod
 
 
 @register_method("map2d")
-class Map2dMethod(StopMethod):
-    """Constant landing time, shortest admissible step (the 2-D criteria map)."""
+class Map2dMethod(Map3dMethod):
+    """Constant landing time, shortest admissible step (the 2-D criteria map).
 
-    def __init__(self, context: MethodContext) -> None:
-        super().__init__(context)
-        self.map, self.map_path = load_context_map(context)
-        cfg = self.map.config
-        self.stop_double_support = cfg.stop_double_support
-        self.closing_single_support = cfg.closing_single_support
+    It loads the same criteria map as ``map3d`` (its constant-timing intervals).
+    """
 
     def choose(
         self, controller: Any, step_index: int, s1_request: float | None = None
