@@ -218,3 +218,14 @@ def test_missing_example_robot_data_is_a_robot_error(monkeypatch, tmp_path):
     monkeypatch.delenv("EXAMPLE_ROBOT_DATA_DIR", raising=False)
     with pytest.raises(RobotError, match="talos_data was not found"):
         talos.example_robot_data_dir()
+
+
+@pytest.mark.parametrize("name", ["kairo", "talos"])
+def test_every_robot_geom_is_in_a_group_the_viewer_draws(name):
+    from hrpstop.robots.loading import mujoco_model
+    from hrpstop.robots.registry import get_robot
+
+    model = mujoco_model(get_robot(name))
+    robot_geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] != 0]
+    assert robot_geoms
+    assert all(int(model.geom_group[g]) <= 2 for g in robot_geoms)  # MuJoCo draws 0-2 by default

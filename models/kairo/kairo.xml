@@ -10,7 +10,7 @@
     <body name="waist" pos="0 0 0.77">
       <inertial pos="0 0 -0.02" mass="7" diaginertia="0.0543667 0.0298667 0.0543667"/>
       <joint name="root" type="free"/>
-      <geom size="0.08 0.13 0.07" pos="0 0 -0.02" type="box" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+      <geom size="0.08 0.13 0.07" pos="0 0 -0.02" type="box" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
       <site name="imu" size="0.01"/>
       <body name="left_hip_yaw_link" pos="0 0.06 0">
         <inertial pos="0 0 -0.06" mass="0.9" diaginertia="0.00156 0.00183 0.00123"/>
@@ -21,11 +21,11 @@
           <body name="left_thigh">
             <inertial pos="0 0 -0.12" mass="4.8" diaginertia="0.04032 0.04032 0.00864"/>
             <joint name="left_hip_pitch" range="-2.18166 0.733038" armature="0.25" axis="0 1 0"/>
-            <geom size="0.055 0.1" pos="0 0 -0.16" type="capsule" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+            <geom size="0.055 0.1" pos="0 0 -0.16" type="capsule" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
             <body name="left_shank" pos="0 0 -0.3">
               <inertial pos="0 0 -0.13" mass="2.6" diaginertia="0.021125 0.021125 0.00325"/>
               <joint name="left_knee" range="-0.0349066 2.61799" armature="0.25" axis="0 1 0"/>
-              <geom size="0.05 0.125" pos="0 0 -0.105" type="capsule" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+              <geom size="0.05 0.125" pos="0 0 -0.105" type="capsule" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
               <body name="left_ankle_pitch_link" pos="0 0 -0.3">
                 <inertial pos="0 0 0" mass="0.6" diaginertia="0.0005 0.0005 0.00064"/>
                 <joint name="left_ankle_pitch" range="-1.309 0.733038" armature="0.25" axis="0 1 0"/>
@@ -35,7 +35,7 @@
                   <geom size="0.04" contype="0" conaffinity="0" group="1" rgba="0.7 0.7 0.75 1"/>
                   <body name="left_foot">
                     <inertial pos="0.04 0 -0.085" mass="1" diaginertia="0.00172033 0.00406465 0.00551832"/>
-                    <geom name="left_sole_box" size="0.1086 0.069 0.01" pos="0.0496 0 -0.095" type="box" contype="2" conaffinity="3" group="3" rgba="0.2 0.2 0.25 1"/>
+                    <geom name="left_sole_box" size="0.1086 0.069 0.01" pos="0.0496 0 -0.095" type="box" contype="2" conaffinity="3" group="2" rgba="0.2 0.2 0.25 1"/>
                     <geom size="0.06 0.05 0.03" pos="0.02 0 -0.06" type="box" contype="0" conaffinity="0" group="1" rgba="0.7 0.7 0.75 1"/>
                     <site name="left_ankle_ft" size="0.01"/>
                     <site name="left_sole" size="0.01" pos="0 0 -0.105"/>
@@ -55,11 +55,11 @@
           <body name="right_thigh">
             <inertial pos="0 0 -0.12" mass="4.8" diaginertia="0.04032 0.04032 0.00864"/>
             <joint name="right_hip_pitch" range="-2.18166 0.733038" armature="0.25" axis="0 1 0"/>
-            <geom size="0.055 0.1" pos="0 0 -0.16" type="capsule" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+            <geom size="0.055 0.1" pos="0 0 -0.16" type="capsule" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
             <body name="right_shank" pos="0 0 -0.3">
               <inertial pos="0 0 -0.13" mass="2.6" diaginertia="0.021125 0.021125 0.00325"/>
               <joint name="right_knee" range="-0.0349066 2.61799" armature="0.25" axis="0 1 0"/>
-              <geom size="0.05 0.125" pos="0 0 -0.105" type="capsule" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+              <geom size="0.05 0.125" pos="0 0 -0.105" type="capsule" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
               <body name="right_ankle_pitch_link" pos="0 0 -0.3">
                 <inertial pos="0 0 0" mass="0.6" diaginertia="0.0005 0.0005 0.00064"/>
                 <joint name="right_ankle_pitch" range="-1.309 0.733038" armature="0.25" axis="0 1 0"/>
@@ -69,7 +69,7 @@
                   <geom size="0.04" contype="0" conaffinity="0" group="1" rgba="0.7 0.7 0.75 1"/>
                   <body name="right_foot">
                     <inertial pos="0.04 0 -0.085" mass="1" diaginertia="0.00172033 0.00406465 0.00551832"/>
-                    <geom name="right_sole_box" size="0.1086 0.069 0.01" pos="0.0496 0 -0.095" type="box" contype="2" conaffinity="3" group="3" rgba="0.2 0.2 0.25 1"/>
+                    <geom name="right_sole_box" size="0.1086 0.069 0.01" pos="0.0496 0 -0.095" type="box" contype="2" conaffinity="3" group="2" rgba="0.2 0.2 0.25 1"/>
                     <geom size="0.06 0.05 0.03" pos="0.02 0 -0.06" type="box" contype="0" conaffinity="0" group="1" rgba="0.7 0.7 0.75 1"/>
                     <site name="right_ankle_ft" size="0.01"/>
                     <site name="right_sole" size="0.01" pos="0 0 -0.105"/>
@@ -86,14 +86,14 @@
         <body name="chest">
           <inertial pos="-0.022 0 0.2" mass="14.6" diaginertia="0.335313 0.290053 0.236033"/>
           <joint name="chest_pitch" range="-0.0872665 1.0472" armature="0.15" axis="0 1 0"/>
-          <geom size="0.13 0.16 0.17" pos="-0.02 0 0.2" type="box" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+          <geom size="0.13 0.16 0.17" pos="-0.02 0 0.2" type="box" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
           <body name="neck_yaw_link" pos="0 0 0.434">
             <inertial pos="0 0 0.02" mass="0.3" diaginertia="0.000125 0.000125 0.000125"/>
             <joint name="neck_yaw" range="-0.785398 0.785398" armature="0.01"/>
             <body name="head">
               <inertial pos="0.01 0 0.08" mass="1.7" diaginertia="0.0102567 0.0102567 0.00918"/>
               <joint name="neck_pitch" range="-0.523599 0.785398" armature="0.01" axis="0 1 0"/>
-              <geom size="0.1" pos="0.01 0 0.08" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+              <geom size="0.1" pos="0.01 0 0.08" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
             </body>
           </body>
           <body name="left_shoulder_pitch_link" pos="0 0.21 0.33">
@@ -105,11 +105,11 @@
               <body name="left_upper_arm">
                 <inertial pos="0 0 -0.12" mass="1.6" diaginertia="0.00914333 0.00914333 0.00162"/>
                 <joint name="left_shoulder_yaw" range="-1.5708 1.5708" armature="0.05"/>
-                <geom size="0.045 0.095" pos="0 0 -0.125" type="capsule" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+                <geom size="0.045 0.095" pos="0 0 -0.125" type="capsule" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
                 <body name="left_elbow_link" pos="0 0 -0.25">
                   <inertial pos="0 0 -0.05" mass="0.7" diaginertia="0.000863333 0.000863333 0.00056"/>
                   <joint name="left_elbow" range="-2.35619 0" armature="0.05" axis="0 1 0"/>
-                  <geom size="0.04 0.11" pos="0 0 -0.11" type="capsule" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+                  <geom size="0.04 0.11" pos="0 0 -0.11" type="capsule" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
                   <body name="left_forearm" pos="0 0 -0.1">
                     <inertial pos="0 0 -0.07" mass="0.5" diaginertia="0.00109063 0.00109063 0.00030625"/>
                     <joint name="left_wrist_yaw" range="-1.5708 1.5708" armature="0.01"/>
@@ -118,7 +118,7 @@
                       <joint name="left_wrist_pitch" range="-1.5708 1.5708" armature="0.01" axis="0 1 0"/>
                       <body name="left_hand" pos="0 0 -0.03">
                         <inertial pos="0 0 -0.05" mass="0.5" diaginertia="0.000483333 0.000566667 0.000216667"/>
-                        <geom size="0.03 0.02 0.05" pos="0 0 -0.05" type="box" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+                        <geom size="0.03 0.02 0.05" pos="0 0 -0.05" type="box" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
                       </body>
                     </body>
                   </body>
@@ -135,11 +135,11 @@
               <body name="right_upper_arm">
                 <inertial pos="0 0 -0.12" mass="1.6" diaginertia="0.00914333 0.00914333 0.00162"/>
                 <joint name="right_shoulder_yaw" range="-1.5708 1.5708" armature="0.05"/>
-                <geom size="0.045 0.095" pos="0 0 -0.125" type="capsule" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+                <geom size="0.045 0.095" pos="0 0 -0.125" type="capsule" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
                 <body name="right_elbow_link" pos="0 0 -0.25">
                   <inertial pos="0 0 -0.05" mass="0.7" diaginertia="0.000863333 0.000863333 0.00056"/>
                   <joint name="right_elbow" range="-2.35619 0" armature="0.05" axis="0 1 0"/>
-                  <geom size="0.04 0.11" pos="0 0 -0.11" type="capsule" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+                  <geom size="0.04 0.11" pos="0 0 -0.11" type="capsule" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
                   <body name="right_forearm" pos="0 0 -0.1">
                     <inertial pos="0 0 -0.07" mass="0.5" diaginertia="0.00109063 0.00109063 0.00030625"/>
                     <joint name="right_wrist_yaw" range="-1.5708 1.5708" armature="0.01"/>
@@ -148,7 +148,7 @@
                       <joint name="right_wrist_pitch" range="-1.5708 1.5708" armature="0.01" axis="0 1 0"/>
                       <body name="right_hand" pos="0 0 -0.03">
                         <inertial pos="0 0 -0.05" mass="0.5" diaginertia="0.000483333 0.000566667 0.000216667"/>
-                        <geom size="0.03 0.02 0.05" pos="0 0 -0.05" type="box" contype="0" group="3" rgba="0.55 0.6 0.7 1"/>
+                        <geom size="0.03 0.02 0.05" pos="0 0 -0.05" type="box" contype="0" group="2" rgba="0.55 0.6 0.7 1"/>
                       </body>
                     </body>
                   </body>

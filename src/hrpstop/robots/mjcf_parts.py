@@ -49,9 +49,12 @@ __all__ = [
     "new_robot_spec",
 ]
 
+# Geom groups: MuJoCo's viewer and renderer draw groups 0-2 by default, so every
+# geom of the robot body is in a visible group (the fall-detection capsules are the
+# robot's body shapes; an invisible group 3 made the robot look like floating feet).
 VISUAL_GEOM_GROUP = 1
-FALL_GEOM_GROUP = 3
-SOLE_GEOM_GROUP = 3
+FALL_GEOM_GROUP = 2
+SOLE_GEOM_GROUP = 2
 SOLE_THICKNESS = 0.02  # [m] height of the sole box (its top is hidden inside the foot)
 SOLE_FRICTION = 1.0  # sliding friction coefficient of rubber soles on a floor
 

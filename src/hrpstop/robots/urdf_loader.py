@@ -43,7 +43,7 @@ from hrpstop.robots.mjcf_parts import (
 
 __all__ = ["LOADER_VERSION", "HumanoidUrdfConfig", "cache_dir", "convert_urdf", "urdf_to_spec"]
 
-LOADER_VERSION = "2"
+LOADER_VERSION = "3"
 """Bump when the generated MJCF changes for the same inputs (invalidates caches)."""
 
 MIN_MASS = 1e-6  # [kg] links lighter than this get no inertial (welded, massless)
