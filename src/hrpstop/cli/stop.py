@@ -47,6 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "friction, floor_tilt, step_height, step_at, seed)",
     )
     p.add_argument("--rrd", default=None, help="write a Rerun recording to this path")
+    p.add_argument("--frames", default=None, help="write a filmstrip PNG of MuJoCo renders")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_run)
 
@@ -85,6 +86,7 @@ def _run(args: argparse.Namespace) -> int:
         args.robot,
         n_steps=args.steps,
         rrd_path=args.rrd,
+        frames_path=args.frames,
         at=args.at,
         obstacle=obstacle,
         s1_request=args.s1,

@@ -18,6 +18,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--no-stabilizer", action="store_true", help="open loop: no stabilizer")
     p.add_argument("--rrd", default=None, help="write a Rerun recording to this path")
+    p.add_argument("--frames", default=None, help="write a filmstrip PNG of MuJoCo renders")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_run)
 
@@ -31,9 +32,24 @@ def _run(args: argparse.Namespace) -> int:
     if args.steps < 1 or args.steps > 100:
         raise ConfigError(f"--steps={args.steps}; valid: 1..100")
     config = WalkingConfig(stabilizer=not args.no_stabilizer)
-    summary, _ = run_walk(
+    summary, trace = run_walk(
         args.robot, args.steps, config=config, step_width=args.step_width, rrd_path=args.rrd
     )
+    if args.frames:
+        from hrpstop.filmstrip import render_filmstrip
+        from hrpstop.robots import loading
+        from hrpstop.robots.registry import get_robot, list_robots
+
+        robot = get_robot(args.robot or list_robots()[0])
+        arr = trace.arrays()
+        render_filmstrip(
+            loading.mujoco_model(robot),
+            arr["qpos"],
+            arr["time"],
+            args.frames,
+            title=f"{robot.name}: {args.steps}-step walk",
+        )
+        summary["frames"] = args.frames
     if args.json:
         emit_json(summary)
     else:

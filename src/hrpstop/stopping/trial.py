@@ -13,6 +13,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from hrpstop.disturbances import Disturbance
 from hrpstop.gait import FootstepPlan, straight_walk
 from hrpstop.robots.registry import get_robot, list_robots
@@ -141,6 +143,7 @@ def run_stop_trial(
     robot_name: str | None = None,
     n_steps: int = DEFAULT_STEPS,
     rrd_path: str | None = None,
+    frames_path: str | None = None,
     at: float | None = None,
     obstacle: Any = None,
     s1_request: float | None = None,
@@ -158,6 +161,7 @@ def run_stop_trial(
         robot_name: Robot (default: the default robot).
         n_steps: Full-length steps of the interrupted walk.
         rrd_path: Write a Rerun recording there.
+        frames_path: Write a filmstrip PNG of MuJoCo renders of the run there.
         at: Command time on the plan clock [s] instead of ``tc``.
         obstacle: An :class:`hrpstop.stopping.obstacle.ObstacleSpec`: the command comes
             when the rangefinder sees it (instead of ``tc``/``at``).
@@ -241,7 +245,23 @@ def run_stop_trial(
         recorder.close()
     facts = None if watcher is None else watcher.report(run)
     result = result_of(robot.name, method, run, facts, rrd_path, session)
-    return result.to_dict()
+    out = result.to_dict()
+    if frames_path is not None:
+        from hrpstop.filmstrip import render_filmstrip
+
+        marks = {}
+        if out.get("command_time") is not None:
+            marks[float(out["command_time"])] = "stop command"
+        render_filmstrip(
+            session.sim.model,
+            np.asarray(run.trace.qpos),
+            np.asarray(run.trace.time),
+            frames_path,
+            marks=marks,
+            title=f"{robot.name}, {method}: stop trial",
+        )
+        out["frames"] = frames_path
+    return out
 
 
 def _push_at_command(session: Session, trigger: Any) -> Any:

@@ -1,0 +1,94 @@
+"""Pictures of trials: a filmstrip of MuJoCo renders from a trace's recorded states.
+
+Rendering is offscreen; on a machine without a display set ``MUJOCO_GL=egl``
+(the CLI does it when no display is set). The camera follows the CoM from the
+side and slightly above.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from hrpstop.atomic import atomic_path
+from hrpstop.errors import ConfigError, SimulationError
+
+__all__ = ["render_filmstrip"]
+
+
+def render_filmstrip(
+    model: object,
+    qpos: np.ndarray,
+    times: np.ndarray,
+    path: str | os.PathLike[str],
+    n_frames: int = 8,
+    marks: dict[float, str] | None = None,
+    title: str = "",
+    size: tuple[int, int] = (360, 300),
+) -> Path:
+    """Render ``n_frames`` evenly spaced states of a run into one PNG.
+
+    Args:
+        model: The MuJoCo scene model the states belong to.
+        qpos: Recorded ``qpos`` per tick, (T, nq).
+        times: Their times [s], (T,).
+        path: PNG to write (atomically).
+        n_frames: Frames in the strip (2..24).
+        marks: Extra frames at these times [s], labelled (e.g. ``{4.8: "stop command"}``).
+        title: Figure title.
+        size: Width and height of one frame [px].
+    """
+    import mujoco
+
+    if not 2 <= n_frames <= 24:
+        raise ConfigError(f"n_frames={n_frames}; valid: 2..24")
+    qpos = np.asarray(qpos, dtype=float)
+    times = np.asarray(times, dtype=float)
+    if qpos.ndim != 2 or qpos.shape[0] != times.shape[0] or qpos.shape[0] < 2:
+        raise ConfigError(
+            f"need matching qpos (T, nq) and times (T,); got {qpos.shape}, {times.shape}"
+        )
+    picks = {float(t): f"t = {t:.2f} s" for t in np.linspace(times[0], times[-1], n_frames)}
+    for t, label in (marks or {}).items():
+        picks[float(t)] = f"t = {t:.2f} s: {label}"
+    chosen = sorted(picks.items())
+    try:
+        renderer = mujoco.Renderer(model, size[1], size[0])
+    except Exception as error:  # no GL context: say how to get one
+        raise SimulationError(
+            f"cannot render offscreen ({error}); on a machine without a display set MUJOCO_GL=egl"
+        ) from error
+    data = mujoco.MjData(model)
+    cam = mujoco.MjvCamera()
+    cam.distance, cam.elevation, cam.azimuth = 2.6, -12.0, 110.0
+    images = []
+    for t, _ in chosen:
+        k = int(np.clip(np.searchsorted(times, t), 0, len(times) - 1))
+        data.qpos[:] = qpos[k]
+        mujoco.mj_forward(model, data)
+        cam.lookat[:] = [data.subtree_com[0][0], data.subtree_com[0][1], 0.6]
+        renderer.update_scene(data, cam)
+        images.append(renderer.render().copy())
+    renderer.close()
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cols = min(len(images), 6)
+    rows = int(np.ceil(len(images) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols, 2.3 * rows), squeeze=False)
+    for ax in axes.flat:
+        ax.axis("off")
+    for ax, img, (_, label) in zip(axes.flat, images, chosen, strict=False):
+        ax.imshow(img)
+        ax.set_title(label, fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=90, format="png")
+    plt.close(fig)
+    return Path(path)
