@@ -249,7 +249,7 @@ class WalkingController:
             out.pattern.zmp_ref_in_world,
             out.pattern.com_in_world,
             out.pattern.com_velocity_in_world,
-            {s: self.feet[s].sample(t)[0][[0, 1, 3]] for s in self.feet},
+            {s: out.feet[s].pose_xyz_yaw[[0, 1, 3]] for s in self.feet},  # sampled this tick
             {s: self.feet[s].is_swinging(t) for s in self.feet},
         )
         blend = self.stabilizer.gains.state_feedback
