@@ -4,7 +4,7 @@ The paper walks 4 steps of 0.2 m (single support 0.8 s, double support 0.1 s);
 a stop command at t = 2.9 s shortens the 3rd step to 0.1 m. Because eq. (1)'s
 input increment depends only on the current state and the previewed reference,
 the swap is instantaneous and the ZMP error grows gradually from the command
-(Fig. 3(b)). We run the same case with :func:`hrpstop.demo.run_stop_demo`.
+(Fig. 3(b)). We run the same case with :func:`hrpstop.pattern.demo.run_stop_demo`.
 
     python experiments/fig03_pattern_swap.py --out out/experiments [--quick]
 """
@@ -26,7 +26,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
-    from hrpstop.demo import run_stop_demo
+    from hrpstop.pattern.demo import run_stop_demo
     from hrpstop.reproduction.results import (
         Comparison,
         ExperimentResult,
@@ -105,9 +105,9 @@ def _time_to_peak_error(command_time: float, s1: float, r: float | None = None) 
     """Seconds from the swap to the largest |ZMP - reference| in x (the demo's case)."""
     import numpy as np
 
-    from hrpstop.gait import WalkParams, straight_walk
-    from hrpstop.pattern import PatternGenerator
-    from hrpstop.preview import PreviewGains, PreviewParams
+    from hrpstop.pattern.gait import WalkParams, straight_walk
+    from hrpstop.pattern.generator import PatternGenerator
+    from hrpstop.pattern.preview import PreviewGains, PreviewParams
 
     gains = PreviewGains.from_params(None if r is None else PreviewParams(r=r))
     dt = gains.params.dt

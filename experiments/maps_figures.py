@@ -67,7 +67,6 @@ def back_step_limit(cmap) -> float | None:
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     from hrpstop.maps import GridSpec, MapConfig, build_map, choose
-    from hrpstop.maps.plot import plot_all
     from hrpstop.reproduction.results import (
         Comparison,
         ExperimentResult,
@@ -75,6 +74,7 @@ def main(argv: list[str] | None = None) -> int:
         script_command,
         write_result,
     )
+    from hrpstop.viz.map_plots import plot_all
 
     t0 = time.perf_counter()
     grid = GridSpec(tc_step=0.02, ts1_step=0.01, s1_step=0.002) if args.quick else GridSpec()

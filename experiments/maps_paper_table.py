@@ -112,10 +112,10 @@ def steady_variant(cfg):
 
 def from_standing_variant(cfg, step_index=2):
     """The paper's experiment: the 3rd step of a walk from standing (online criteria)."""
-    from hrpstop.gait import straight_walk
     from hrpstop.maps.online import OnlineCriteria
-    from hrpstop.pattern import PatternGenerator
-    from hrpstop.preview import PreviewGains
+    from hrpstop.pattern.gait import straight_walk
+    from hrpstop.pattern.generator import PatternGenerator
+    from hrpstop.pattern.preview import PreviewGains
 
     walk = dataclasses.replace(cfg.walk, n_steps=step_index + 4)
     plan = straight_walk(walk)
@@ -140,9 +140,9 @@ def matches(ours: dict) -> dict[str, bool | None]:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
-    from hrpstop.gait import WalkParams
     from hrpstop.maps.config import MapConfig
-    from hrpstop.preview import PreviewParams
+    from hrpstop.pattern.gait import WalkParams
+    from hrpstop.pattern.preview import PreviewParams
 
     out = Path(args.out)
     if args.quick:

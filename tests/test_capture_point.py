@@ -2,8 +2,8 @@
 
 import pytest
 
+from hrpstop.runs.trial import run_stop_trial
 from hrpstop.stopping.methods import list_methods
-from hrpstop.stopping.trial import run_stop_trial
 
 
 def test_registered():

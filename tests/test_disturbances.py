@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 from hrpstop import ConfigError
-from hrpstop.disturbances import Disturbance, parse_disturbance
-from hrpstop.gait import straight_walk
+from hrpstop.control.stabilizer import StabilizerGains
+from hrpstop.control.walking import WalkingConfig
+from hrpstop.pattern.gait import straight_walk
 from hrpstop.robots.registry import get_robot
-from hrpstop.stabilizer import StabilizerGains
-from hrpstop.trial import run_plan, walk_params_for
-from hrpstop.walking import WalkingConfig
+from hrpstop.runs.walk import run_plan, walk_params_for
+from hrpstop.sim.disturbances import Disturbance, parse_disturbance
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +72,7 @@ def test_sensor_noise_is_seeded(kairo):
 
 
 def test_session_snapshot_includes_the_disturbance_state(kairo):
-    from hrpstop.session import Session
+    from hrpstop.runs.session import Session
 
     plan = straight_walk(walk_params_for(kairo, 2))
     d = parse_disturbance("push=8,push_time=0.3,ft_noise=5,ft_delay=0.01,seed=2")

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from hrpstop import ConfigError
-from hrpstop.filmstrip import render_filmstrip
-from hrpstop.gait import straight_walk
+from hrpstop.pattern.gait import straight_walk
 from hrpstop.robots import loading
 from hrpstop.robots.registry import get_robot
-from hrpstop.trial import run_plan, walk_params_for
+from hrpstop.runs.walk import run_plan, walk_params_for
+from hrpstop.viz.filmstrip import render_filmstrip
 
 
 def test_filmstrip_of_a_short_walk(tmp_path):

@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hrpstop import ConfigError, PlanError
-from hrpstop.gait import FootPose, FootstepPlan, Step, WalkParams, straight_walk
-from hrpstop.reference import ZmpReference
+from hrpstop.pattern.gait import FootPose, FootstepPlan, Step, WalkParams, straight_walk
+from hrpstop.pattern.reference import ZmpReference
 
 
 def test_default_walk_matches_the_paper():

@@ -12,11 +12,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hrpstop import MapError
-from hrpstop.gait import WalkParams
 from hrpstop.maps.build import CriteriaMap, build_map
 from hrpstop.maps.config import GridSpec, MapConfig
 from hrpstop.maps.io import load_map, save_map
-from hrpstop.preview import PreviewParams
+from hrpstop.pattern.gait import WalkParams
+from hrpstop.pattern.preview import PreviewParams
 
 COARSE = MapConfig(grid=GridSpec(tc_step=0.1, ts1_step=0.05, s1_step=0.01))
 TMP_OK = [HealthCheck.function_scoped_fixture]

@@ -8,12 +8,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hrpstop import ConfigError
-from hrpstop.gait import WalkParams
 from hrpstop.maps.brute import brute_force_cell
 from hrpstop.maps.build import MapBuilder
 from hrpstop.maps.config import GridSpec, MapConfig
 from hrpstop.maps.responses import response_table
-from hrpstop.preview import PreviewGains, PreviewParams, simulate_batch
+from hrpstop.pattern.gait import WalkParams
+from hrpstop.pattern.preview import PreviewGains, PreviewParams, simulate_batch
 
 CFG = MapConfig()
 FIXTURE_OK = [HealthCheck.function_scoped_fixture]

@@ -8,7 +8,6 @@ import pytest
 
 from hrpstop import ConfigError, HrpstopError
 from hrpstop.cli import main
-from hrpstop.disturbances import Disturbance
 from hrpstop.robustness import montecarlo as mc
 from hrpstop.robustness.montecarlo import (
     MonteCarloConfig,
@@ -20,6 +19,7 @@ from hrpstop.robustness.montecarlo import (
 )
 from hrpstop.robustness.spec import Constant, Uniform, parse_spec
 from hrpstop.robustness.wilson import Rate, wilson_interval
+from hrpstop.sim.disturbances import Disturbance
 
 # A short walk (cycle on steps 1-2 of 4) keeps each trial near a second.
 SHORT = {"n_steps": 4, "first_step": 1}
@@ -108,7 +108,7 @@ def test_trial_from_the_nominal_snapshot_is_the_trial_from_standing(monkeypatch)
 
 
 def test_stop_trial_records_its_disturbance():
-    from hrpstop.stopping.trial import run_stop_trial
+    from hrpstop.runs.trial import run_stop_trial
 
     d = Disturbance(push=8.0, push_dir=math.pi / 2, push_time=0.05, friction=0.8, seed=3)
     res = run_stop_trial(0.3, step=1, method="capture-point", n_steps=4, disturbance=d)

@@ -3,7 +3,7 @@
 import pytest
 
 from hrpstop import ConfigError
-from hrpstop.stopping import run_stop_trial
+from hrpstop.runs.trial import run_stop_trial
 from hrpstop.stopping.obstacle import ObstacleSpec
 
 

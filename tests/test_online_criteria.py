@@ -10,13 +10,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hrpstop import MapError, PlanError
-from hrpstop.gait import FootPose, FootstepPlan, Step, WalkParams, straight_walk
 from hrpstop.maps.brute import brute_force_cell
 from hrpstop.maps.build import MapBuilder
 from hrpstop.maps.config import MapConfig
 from hrpstop.maps.online import OnlineCriteria, decide_stop
-from hrpstop.pattern import PatternGenerator
-from hrpstop.preview import PreviewGains, PreviewParams
+from hrpstop.pattern.gait import FootPose, FootstepPlan, Step, WalkParams, straight_walk
+from hrpstop.pattern.generator import PatternGenerator
+from hrpstop.pattern.preview import PreviewGains, PreviewParams
 
 CFG = MapConfig()
 FIXTURE_OK = [HealthCheck.function_scoped_fixture]

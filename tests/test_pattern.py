@@ -6,9 +6,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hrpstop import PlanError
-from hrpstop.gait import WalkParams, straight_walk
-from hrpstop.pattern import PatternGenerator
-from hrpstop.preview import PreviewGains, simulate_batch
+from hrpstop.pattern.gait import WalkParams, straight_walk
+from hrpstop.pattern.generator import PatternGenerator
+from hrpstop.pattern.preview import PreviewGains, simulate_batch
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hrpstop import ConfigError, HrpstopError
-from hrpstop.preview import PreviewController, PreviewGains, PreviewParams, simulate_batch
+from hrpstop.pattern.preview import PreviewController, PreviewGains, PreviewParams, simulate_batch
 
 
 @pytest.fixture(scope="module")

@@ -3,8 +3,8 @@
 import pytest
 
 from hrpstop.cli import main
-from hrpstop.recording import ENTITIES, recorded_entities
-from hrpstop.stopping import run_stop_trial
+from hrpstop.runs.trial import run_stop_trial
+from hrpstop.viz.recording import ENTITIES, recorded_entities
 
 
 @pytest.fixture(scope="module")

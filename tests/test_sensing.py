@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from hrpstop.robots import names
 from hrpstop.robots.loading import mujoco_model, new_data
 from hrpstop.robots.registry import get_robot
-from hrpstop.sensing import (
+from hrpstop.sim.sensing import (
     FeetSensing,
     contact_cop_in_world,
     convex_hull,

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from hrpstop import ConfigError
+from hrpstop.control.stabilizer import Stabilizer, StabilizerGains
 from hrpstop.robots.description import SoleGeometry
-from hrpstop.sim import Measurement
-from hrpstop.stabilizer import Stabilizer, StabilizerGains
+from hrpstop.robots.measurement import Measurement
 
 
 def _meas(

@@ -9,7 +9,7 @@ import pytest
 from hrpstop.cli import main
 from hrpstop.robots.kairo import KAIRO_MJCF_PATH, kairo_xml
 from hrpstop.robots.registry import get_robot
-from hrpstop.robots.standing import StandResult, run_standing
+from hrpstop.sim.standing import StandResult, run_standing
 
 ROBOTS = ["kairo", "talos"]
 

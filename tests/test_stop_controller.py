@@ -3,14 +3,14 @@
 import pytest
 
 from hrpstop import ConfigError
-from hrpstop.gait import straight_walk
+from hrpstop.pattern.gait import straight_walk
 from hrpstop.robots.registry import get_robot
+from hrpstop.runs.stop_run import Session
+from hrpstop.runs.trial import prepare_method
+from hrpstop.runs.walk import walk_params_for
 from hrpstop.stopping import StopController, get_method, list_methods
 from hrpstop.stopping.injector import command_time
 from hrpstop.stopping.methods import MethodContext, StepChoice, StopMethod, register_method
-from hrpstop.stopping.runner import Session
-from hrpstop.stopping.trial import prepare_method
-from hrpstop.trial import walk_params_for
 
 
 @pytest.fixture(scope="module")

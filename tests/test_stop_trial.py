@@ -5,7 +5,7 @@ import math
 import pytest
 
 from hrpstop import ConfigError, PlanError
-from hrpstop.stopping import run_stop_trial
+from hrpstop.runs.trial import run_stop_trial
 
 T_F = 0.265  # [s] kairo's limit time from its map (max(T_s1) before, min(T_s1) after)
 

@@ -6,14 +6,14 @@ import json
 import pytest
 
 from hrpstop import ConfigError
-from hrpstop.gait import straight_walk
+from hrpstop.pattern.gait import straight_walk
 from hrpstop.robots.registry import get_robot
+from hrpstop.runs.stop_run import Session, stop_run
+from hrpstop.runs.sweep import SweepConfig, run_sweep, write_outputs
+from hrpstop.runs.trial import prepare_method
+from hrpstop.runs.walk import walk_params_for
 from hrpstop.stopping.controller import StopController
 from hrpstop.stopping.injector import TimeTrigger, command_time
-from hrpstop.stopping.runner import Session, stop_run
-from hrpstop.stopping.sweep import SweepConfig, run_sweep, write_outputs
-from hrpstop.stopping.trial import prepare_method
-from hrpstop.trial import walk_params_for
 
 TICKS = (10, 60, 100, 165, 230, 350)  # early/late single support and double support, both steps
 

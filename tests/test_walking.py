@@ -4,13 +4,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hrpstop.gait import WalkParams, straight_walk
+from hrpstop.control.swing import FootTrajectory
+from hrpstop.control.walking import WalkingConfig, WalkingController, half_sitting_configuration
+from hrpstop.control.wholebody import WholeBodyIK
+from hrpstop.pattern.gait import WalkParams, straight_walk
 from hrpstop.robots import loading
 from hrpstop.robots.registry import get_robot
-from hrpstop.swing import FootTrajectory
-from hrpstop.trial import run_plan, walk_params_for
-from hrpstop.walking import WalkingConfig, WalkingController, half_sitting_configuration
-from hrpstop.wholebody import WholeBodyIK
+from hrpstop.runs.walk import run_plan, walk_params_for
 
 
 @pytest.fixture(scope="module")
@@ -124,7 +124,7 @@ def test_walk_is_deterministic(kairo):
 
 
 def test_recording_holds_the_trial_entities(kairo, tmp_path):
-    from hrpstop.recording import recorded_entities
+    from hrpstop.viz.recording import recorded_entities
 
     path = tmp_path / "walk.rrd"
     run_plan(kairo, straight_walk(walk_params_for(kairo, 1)), duration=1.0, rrd_path=str(path))
@@ -160,8 +160,8 @@ def test_replan_speed_ratio_flags_a_late_short_step(kairo, pin_model):
 
 
 def test_fast_measurement_equals_the_sensing_module(kairo, pin_model):
-    from hrpstop.sensing import convex_hull
-    from hrpstop.sim import Simulator
+    from hrpstop.sim.sensing import convex_hull
+    from hrpstop.sim.simulator import Simulator
 
     plan = straight_walk(walk_params_for(kairo, 2))
     wc = WalkingController(kairo, pin_model, plan)

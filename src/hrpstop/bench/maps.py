@@ -18,8 +18,8 @@ def run(quick: bool = False) -> dict[str, float]:
     from hrpstop.maps.config import MapConfig
     from hrpstop.maps.online import OnlineCriteria, decide_stop
     from hrpstop.maps.responses import response_table
-    from hrpstop.pattern import PatternGenerator
-    from hrpstop.preview import PreviewGains
+    from hrpstop.pattern.generator import PatternGenerator
+    from hrpstop.pattern.preview import PreviewGains
 
     cfg = MapConfig()
     response_table.cache_clear()

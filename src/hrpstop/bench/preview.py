@@ -9,9 +9,9 @@ import numpy as np
 
 def run(quick: bool = False) -> dict[str, float]:
     """Median cost of one controller tick, per axis [µs] (both axes tick together)."""
-    from hrpstop.gait import WalkParams, straight_walk
-    from hrpstop.pattern import PatternGenerator
-    from hrpstop.preview import PreviewGains
+    from hrpstop.pattern.gait import WalkParams, straight_walk
+    from hrpstop.pattern.generator import PatternGenerator
+    from hrpstop.pattern.preview import PreviewGains
 
     gains = PreviewGains.from_params()
     plan = straight_walk(WalkParams(n_steps=10))

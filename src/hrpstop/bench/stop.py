@@ -13,14 +13,14 @@ def run(quick: bool = False) -> dict[str, float]:
     """
     import numpy as np
 
-    from hrpstop.gait import straight_walk
+    from hrpstop.pattern.gait import straight_walk
     from hrpstop.robots.registry import get_robot
+    from hrpstop.runs.stop_run import MAX_AFTER_END, Session, stop_run
+    from hrpstop.runs.sweep import SweepConfig, run_sweep
+    from hrpstop.runs.trial import prepare_method
+    from hrpstop.runs.walk import walk_params_for
     from hrpstop.stopping.controller import StopController
     from hrpstop.stopping.injector import command_time
-    from hrpstop.stopping.runner import MAX_AFTER_END, Session, stop_run
-    from hrpstop.stopping.sweep import SweepConfig, run_sweep
-    from hrpstop.stopping.trial import prepare_method
-    from hrpstop.trial import walk_params_for
 
     robot = get_robot("kairo")
     walk = walk_params_for(robot, 8)

@@ -9,12 +9,12 @@ import numpy as np
 
 def run(quick: bool = False) -> dict[str, float]:
     """``control_tick_ms`` (preview + swing + IK, median) and ``realtime_factor`` (full loop)."""
-    from hrpstop.gait import straight_walk
+    from hrpstop.control.walking import WalkingController
+    from hrpstop.pattern.gait import straight_walk
     from hrpstop.robots import loading
     from hrpstop.robots.registry import get_robot
-    from hrpstop.sim import Simulator
-    from hrpstop.trial import walk_params_for
-    from hrpstop.walking import WalkingController
+    from hrpstop.runs.walk import walk_params_for
+    from hrpstop.sim.simulator import Simulator
 
     robot = get_robot("kairo")
     plan = straight_walk(walk_params_for(robot, 2 if quick else 6))

@@ -28,7 +28,7 @@ def _run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from hrpstop.cli._common import emit_json
-    from hrpstop.demo import run_stop_demo
+    from hrpstop.pattern.demo import run_stop_demo
 
     result = run_stop_demo(
         command_time=args.at, s1=args.s1, ts1=args.ts1, plot_path=Path(args.out) / "stop_demo.png"

@@ -15,8 +15,8 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def controller_params_from(args: argparse.Namespace):
-    """Build :class:`~hrpstop.preview.PreviewParams` from parsed arguments."""
-    from hrpstop.preview import PreviewParams
+    """Build :class:`~hrpstop.pattern.preview.PreviewParams` from parsed arguments."""
+    from hrpstop.pattern.preview import PreviewParams
 
     names = {"zc": "com_height", "dt": "dt", "preview": "preview_time", "qe": "qe", "r": "r"}
     given = {
@@ -35,7 +35,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from hrpstop.cli._common import emit_json
-    from hrpstop.preview import PreviewGains
+    from hrpstop.pattern.preview import PreviewGains
 
     gains = PreviewGains.from_params(controller_params_from(args))
     out = {

@@ -108,7 +108,7 @@ def _query(args: argparse.Namespace) -> int:
 def _plot(args: argparse.Namespace) -> int:
     from hrpstop.cli._common import emit_json
     from hrpstop.maps.io import load_map
-    from hrpstop.maps.plot import plot_all
+    from hrpstop.viz.map_plots import plot_all
 
     paths = plot_all(load_map(args.path), args.out)
     emit_json({"written": [str(p) for p in paths]})

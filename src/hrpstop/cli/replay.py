@@ -31,7 +31,7 @@ def _viewer() -> str | None:
 
 def check_recording(path: str) -> dict:
     """Which required entities the recording holds and which it lacks."""
-    from hrpstop.recording import ENTITIES, recorded_entities
+    from hrpstop.viz.recording import ENTITIES, recorded_entities
 
     found = recorded_entities(path)
     want = list(ENTITIES)

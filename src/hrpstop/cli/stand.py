@@ -20,7 +20,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from hrpstop.cli._common import emit_json
     from hrpstop.robots.registry import get_robot
-    from hrpstop.robots.standing import run_standing
+    from hrpstop.sim.standing import run_standing
 
     result = run_standing(get_robot(args.robot), args.seconds, servo_scale=args.servo_scale)
     if args.json:

@@ -55,15 +55,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from hrpstop.cli._common import emit_json
     from hrpstop.errors import ConfigError
+    from hrpstop.runs.trial import run_stop_trial
     from hrpstop.stopping.methods import list_methods
-    from hrpstop.stopping.trial import run_stop_trial
 
     if args.list_methods:
         print("\n".join(list_methods()))
         return 0
     disturbance = None
     if args.disturbance is not None:
-        from hrpstop.disturbances import parse_disturbance
+        from hrpstop.sim.disturbances import parse_disturbance
 
         disturbance = parse_disturbance(args.disturbance)  # before any simulation
     obstacle = None

@@ -108,11 +108,11 @@ def _run(args: argparse.Namespace) -> int:
 def _run_cycle(args: argparse.Namespace) -> int:
     from hrpstop.cli._common import emit_json
     from hrpstop.errors import ConfigError
-    from hrpstop.stopping.sweep import ALL_METHODS, SweepConfig, run_sweep, write_outputs
+    from hrpstop.runs.sweep import ALL_METHODS, SweepConfig, run_sweep, write_outputs
 
     disturbance = None
     if args.disturbance is not None:
-        from hrpstop.disturbances import parse_disturbance
+        from hrpstop.sim.disturbances import parse_disturbance
 
         if "(" in args.disturbance:
             raise ConfigError(

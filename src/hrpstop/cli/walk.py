@@ -25,9 +25,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from hrpstop.cli._common import emit_json
+    from hrpstop.control.walking import WalkingConfig
     from hrpstop.errors import ConfigError
-    from hrpstop.trial import run_walk
-    from hrpstop.walking import WalkingConfig
+    from hrpstop.runs.walk import run_walk
 
     if args.steps < 1 or args.steps > 100:
         raise ConfigError(f"--steps={args.steps}; valid: 1..100")
@@ -36,11 +36,11 @@ def _run(args: argparse.Namespace) -> int:
         args.robot, args.steps, config=config, step_width=args.step_width, rrd_path=args.rrd
     )
     if args.frames:
-        from hrpstop.filmstrip import render_filmstrip
         from hrpstop.robots import loading
-        from hrpstop.robots.registry import get_robot, list_robots
+        from hrpstop.robots.registry import get_robot
+        from hrpstop.viz.filmstrip import render_filmstrip
 
-        robot = get_robot(args.robot or list_robots()[0])
+        robot = get_robot(args.robot)
         arr = trace.arrays()
         render_filmstrip(
             loading.mujoco_model(robot),

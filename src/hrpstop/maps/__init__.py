@@ -5,7 +5,7 @@ Modules: :mod:`~hrpstop.maps.config` (parameters), :mod:`~hrpstop.maps.responses
 intervals), :mod:`~hrpstop.maps.build` (the maps), :mod:`~hrpstop.maps.brute`
 (brute-force reference), :mod:`~hrpstop.maps.decision` (the Fig. 11 choice),
 :mod:`~hrpstop.maps.online` (criteria from the live controller state),
-:mod:`~hrpstop.maps.io` (map files) and :mod:`~hrpstop.maps.plot` (figures).
+:mod:`~hrpstop.maps.io` (map files) and :mod:`~hrpstop.viz.map_plots` (figures).
 """
 
 from hrpstop.maps.build import CriteriaMap, MapBuilder, build_map

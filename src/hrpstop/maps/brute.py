@@ -12,10 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hrpstop.gait import FootstepPlan
 from hrpstop.maps.config import MapConfig, ticks_of
-from hrpstop.pattern import PatternGenerator
-from hrpstop.preview import PreviewGains
+from hrpstop.pattern.gait import FootstepPlan
+from hrpstop.pattern.generator import PatternGenerator
+from hrpstop.pattern.preview import PreviewGains
 
 __all__ = ["BruteCell", "brute_force_cell"]
 

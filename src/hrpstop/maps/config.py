@@ -17,9 +17,10 @@ from typing import Any
 
 import numpy as np
 
+from hrpstop.constants import CONTROL_DT
 from hrpstop.errors import ConfigError, check_finite, check_positive
-from hrpstop.gait import WalkParams
-from hrpstop.preview import PreviewParams
+from hrpstop.pattern.gait import WalkParams
+from hrpstop.pattern.preview import PreviewParams
 
 __all__ = ["GridSpec", "MapConfig", "config_from_dict", "dumps_toml"]
 
@@ -51,9 +52,9 @@ class GridSpec:
     s1_step: float = 0.001  # [m]
     tc_min: float = 0.0  # [s] phase clock of the earliest stop command (single-support start)
     tc_max: float = 0.8  # [s] latest stop command (single-support end)
-    tc_step: float = 0.005  # [s]
+    tc_step: float = CONTROL_DT  # [s]
     ts1_span: float = 1.6  # [s] T_s1 - t_c ranges over [0, ts1_span] (the preview time)
-    ts1_step: float = 0.005  # [s]
+    ts1_step: float = CONTROL_DT  # [s]
     ts1_2d: float = 0.8  # [s] fixed landing time of the 2-D map (the original one)
 
     def __post_init__(self) -> None:

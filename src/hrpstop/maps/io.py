@@ -22,10 +22,10 @@ import numpy as np
 
 from hrpstop.atomic import atomic_path
 from hrpstop.errors import HrpstopError, MapError
-from hrpstop.gait import WalkParams
 from hrpstop.maps.build import CriteriaMap
 from hrpstop.maps.config import MapConfig, config_from_dict
-from hrpstop.preview import PreviewParams
+from hrpstop.pattern.gait import WalkParams
+from hrpstop.pattern.preview import PreviewParams
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "check_compatible", "load_map", "save_map"]
 

@@ -19,13 +19,13 @@ import math
 import numpy as np
 
 from hrpstop.errors import MapError, PlanError
-from hrpstop.gait import FootstepPlan
 from hrpstop.maps.build import CriteriaMap
 from hrpstop.maps.config import MapConfig
 from hrpstop.maps.decision import AdmissibleSet, StopDecision, choose
 from hrpstop.maps.kernel import LeadResponses, lead_responses
 from hrpstop.maps.responses import StopGeometry, relative_state, response_table
-from hrpstop.pattern import PatternGenerator
+from hrpstop.pattern.gait import FootstepPlan
+from hrpstop.pattern.generator import PatternGenerator
 
 __all__ = ["OnlineCriteria", "command_phase", "decide_stop"]
 

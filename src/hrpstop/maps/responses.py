@@ -3,7 +3,7 @@ r"""Response tables: the exact linear pieces every map cell is assembled from.
 From the command tick k_c on, the closed loop of eq. (1) is linear in its
 initial condition and in the reference, and every axis is the same system. In
 the support-foot frame (x forward, y left, origin on the support foot) the stop
-reference of :meth:`~hrpstop.gait.FootstepPlan.with_stop` is
+reference of :meth:`~hrpstop.pattern.gait.FootstepPlan.with_stop` is
 
 .. math::
 
@@ -36,8 +36,8 @@ from functools import lru_cache
 import numpy as np
 
 from hrpstop.errors import ConfigError
-from hrpstop.gait import FootstepPlan, WalkParams, straight_walk
-from hrpstop.preview import PreviewGains, PreviewParams, simulate_batch
+from hrpstop.pattern.gait import FootstepPlan, WalkParams, straight_walk
+from hrpstop.pattern.preview import PreviewGains, PreviewParams, simulate_batch
 
 __all__ = [
     "ResponseTable",

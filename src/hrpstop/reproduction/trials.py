@@ -1,10 +1,10 @@
 """Stop trials in MuJoCo with their per-tick traces, for the figures of Figs. 12-14.
 
-:func:`hrpstop.stopping.trial.run_stop_trial` reports a trial's summary; the
+:func:`hrpstop.runs.trial.run_stop_trial` reports a trial's summary; the
 figures also need its trace (measured ZMP, CoM, support polygons, joint
 positions). :func:`stop_trial_with_trace` composes the same public pieces of
 :mod:`hrpstop.stopping` (session, method, stop controller, time trigger, stop
-run) and keeps the :class:`~hrpstop.stopping.runner.StopRun`;
+run) and keeps the :class:`~hrpstop.runs.stop_run.StopRun`;
 :func:`sole_paths` turns the recorded joint positions into the measured paths of
 both soles.
 """
@@ -24,8 +24,8 @@ class TracedTrial:
     """One stop trial: its report, the run (outcome, metrics, trace), and the setup.
 
     Attributes:
-        result: The :meth:`hrpstop.stopping.trial.TrialResult.to_dict` report.
-        run: The :class:`hrpstop.stopping.runner.StopRun` (``run.trace`` per tick).
+        result: The :meth:`hrpstop.runs.trial.TrialResult.to_dict` report.
+        run: The :class:`hrpstop.runs.stop_run.StopRun` (``run.trace`` per tick).
         plan: The footstep plan walked before the command.
         model: The MuJoCo model that was simulated.
         com_height: The controller's CoM height z_c [m].
@@ -54,15 +54,15 @@ def stop_trial_with_trace(
         robot_name: Robot (default: the default robot).
         n_steps: Full-length steps of the interrupted walk.
     """
-    from hrpstop.gait import straight_walk
-    from hrpstop.robots.registry import get_robot, list_robots
+    from hrpstop.pattern.gait import straight_walk
+    from hrpstop.robots.registry import get_robot
+    from hrpstop.runs.stop_run import MAX_AFTER_END, Session, stop_run
+    from hrpstop.runs.trial import prepare_method, result_of
+    from hrpstop.runs.walk import walk_params_for
     from hrpstop.stopping.controller import StopController
     from hrpstop.stopping.injector import TimeTrigger, command_time
-    from hrpstop.stopping.runner import MAX_AFTER_END, Session, stop_run
-    from hrpstop.stopping.trial import prepare_method, result_of
-    from hrpstop.trial import walk_params_for
 
-    robot = get_robot(list_robots()[0] if robot_name is None else robot_name)
+    robot = get_robot(robot_name)
     walk = walk_params_for(robot, n_steps)
     plan = straight_walk(walk)
     session = Session(robot, plan)

@@ -49,14 +49,20 @@ def list_robots() -> list[str]:
     return [DEFAULT_ROBOT, *sorted(n for n in _FACTORIES if n != DEFAULT_ROBOT)]
 
 
-@functools.cache
-def get_robot(name: str = DEFAULT_ROBOT) -> RobotDescription:
-    """The description of robot ``name``.
+def get_robot(name: str | RobotDescription | None = None) -> RobotDescription:
+    """The description of robot ``name`` (None: :data:`DEFAULT_ROBOT`; a description: itself).
 
     Raises:
         RobotError: if ``name`` is unknown (the message lists the available
             names) or its model files cannot be found or built.
     """
+    if isinstance(name, RobotDescription):
+        return name
+    return _named_robot(DEFAULT_ROBOT if name is None else name)
+
+
+@functools.cache
+def _named_robot(name: str) -> RobotDescription:
     factory = _FACTORIES.get(name)
     if factory is None:
         raise RobotError(f"unknown robot {name!r}; available robots: {', '.join(list_robots())}")

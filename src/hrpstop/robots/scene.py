@@ -10,13 +10,13 @@ from pathlib import Path
 
 import mujoco
 
+from hrpstop.constants import GRAVITY
 from hrpstop.errors import RobotError
 from hrpstop.robots import names
 
 __all__ = ["GRAVITY", "PHYSICS_DT", "build_scene", "build_scene_spec"]
 
 PHYSICS_DT = 0.001  # [s] physics step of every hrpstop scene
-GRAVITY = 9.81  # [m] / [s]²
 FLOOR_FRICTION = 1.0  # sliding friction coefficient
 
 

@@ -26,6 +26,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from hrpstop.cache import cache_dir
 from hrpstop.errors import RobotError
 from hrpstop.robots import names
 from hrpstop.robots.description import SoleGeometry
@@ -125,16 +126,6 @@ class HumanoidUrdfConfig:
         digest.update(json.dumps(config, sort_keys=True, default=str).encode())
         digest.update(LOADER_VERSION.encode())
         return digest.hexdigest()[:16]
-
-
-def cache_dir(explicit: Path | str | None = None) -> Path:
-    """Where generated models go: ``explicit``, ``$HRPSTOP_CACHE_DIR``, or the XDG cache."""
-    if explicit is not None:
-        return Path(explicit)
-    if os.environ.get("HRPSTOP_CACHE_DIR"):
-        return Path(os.environ["HRPSTOP_CACHE_DIR"])
-    xdg = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(xdg) / "hrpstop"
 
 
 def _pos_quat_wxyz(transform: np.ndarray) -> tuple[list[float], list[float]]:

@@ -6,7 +6,7 @@ Modules: :mod:`~hrpstop.robustness.spec` (disturbance distributions,
 :mod:`~hrpstop.robustness.backends` (inline, process pool, Dask scheduler),
 :mod:`~hrpstop.robustness.wilson` (Wilson score intervals),
 :mod:`~hrpstop.robustness.summary` (tables, report) and
-:mod:`~hrpstop.robustness.plots` (success against push).
+:mod:`~hrpstop.viz.robustness_plots` (success against push).
 """
 
 from hrpstop.robustness.backends import SchedulerError

@@ -12,7 +12,7 @@ after the command reuses a per-worker snapshot of the nominal walk, which is
 the same walk bit for bit), snapshots there, and runs every method's stop from
 that snapshot with the push timed from the command: every method sees the same
 draw (a paired comparison). Methods that install the identical plan share one
-simulation (``shared_with``), as in :mod:`hrpstop.stopping.sweep`. A walk that
+simulation (``shared_with``), as in :mod:`hrpstop.runs.sweep`. A walk that
 falls before the command (model error, low friction) is recorded with
 ``walk_fell`` and no method results.
 
@@ -45,9 +45,9 @@ from typing import Any
 import numpy as np
 
 from hrpstop.atomic import atomic_write_text
-from hrpstop.disturbances import Disturbance, DisturbanceState
 from hrpstop.errors import ConfigError, HrpstopError, SimulationError
 from hrpstop.robustness.spec import DisturbanceSpec
+from hrpstop.sim.disturbances import Disturbance, DisturbanceState
 
 __all__ = [
     "FORMAT",
@@ -162,9 +162,9 @@ def _key(cfg: MonteCarloConfig) -> str:
 def _cycle(
     robot: str | None, n_steps: int, first_step: int, tc: float | None
 ) -> tuple[float, int, float, int | None]:
+    from hrpstop.control.walking import WalkingConfig
+    from hrpstop.runs.sweep import command_grid
     from hrpstop.stopping.injector import command_time
-    from hrpstop.stopping.sweep import command_grid
-    from hrpstop.walking import WalkingConfig
 
     _, _, plan = _walk(robot, n_steps)
     dt = WalkingConfig().control_dt
@@ -201,11 +201,11 @@ def draw_trial(cfg: MonteCarloConfig, index: int) -> TrialDraw:
 
 
 def _walk(robot_name: str | None, n_steps: int) -> tuple[Any, Any, Any]:
-    from hrpstop.gait import straight_walk
-    from hrpstop.robots.registry import get_robot, list_robots
-    from hrpstop.trial import walk_params_for
+    from hrpstop.pattern.gait import straight_walk
+    from hrpstop.robots.registry import get_robot
+    from hrpstop.runs.walk import walk_params_for
 
-    robot = get_robot(list_robots()[0] if robot_name is None else robot_name)
+    robot = get_robot(robot_name)
     walk = walk_params_for(robot, n_steps)
     return robot, walk, straight_walk(walk)
 
@@ -238,8 +238,8 @@ def _context(cfg: MonteCarloConfig) -> _Context:
     _LOCAL.contexts = cache
     key = cfg.key()
     if key not in cache:
-        from hrpstop.session import Session
-        from hrpstop.stopping.trial import prepare_method
+        from hrpstop.runs.session import Session
+        from hrpstop.runs.trial import prepare_method
 
         robot, walk, plan = _walk(cfg.robot, cfg.n_steps)
         session = Session(robot, plan)
@@ -292,9 +292,9 @@ def _method_result(run: Any, first: Any, shared: str | None, pushed: float | Non
 
 def run_trial(cfg: MonteCarloConfig, index: int) -> dict[str, Any]:
     """Run trial ``index`` for every method; its JSON line (a dict; no wall-clock fields)."""
-    from hrpstop.session import Session
+    from hrpstop.runs.session import Session
+    from hrpstop.runs.stop_run import MAX_AFTER_END, stop_run
     from hrpstop.stopping.controller import StopController
-    from hrpstop.stopping.runner import MAX_AFTER_END, stop_run
 
     ctx = _context(cfg)
     draw = draw_trial(cfg, index)
@@ -503,8 +503,8 @@ def run_montecarlo(
 
 def _prebuild_maps(cfg: MonteCarloConfig) -> None:
     """Build and cache the criteria maps once, before the workers start."""
-    from hrpstop.session import Session
-    from hrpstop.stopping.trial import prepare_method
+    from hrpstop.runs.session import Session
+    from hrpstop.runs.trial import prepare_method
 
     robot, walk, plan = _walk(cfg.robot, cfg.n_steps)
     probe = Session(robot, plan, settle=0.0)

@@ -1,6 +1,6 @@
 r"""Disturbance distributions: what a Monte Carlo draws each trial from.
 
-A spec is the ``key=value`` syntax of :func:`hrpstop.disturbances.parse_disturbance`
+A spec is the ``key=value`` syntax of :func:`hrpstop.sim.disturbances.parse_disturbance`
 where a value may also be a uniform range::
 
     push=U(0,30),push_dir=U(-3.14,3.14),push_time=U(0,0.3),mass_error=U(-0.1,0.1),
@@ -9,7 +9,7 @@ where a value may also be a uniform range::
 * ``NUMBER``: the same value in every trial;
 * ``U(LO,HI)``: uniform on [LO, HI) (``LO <= HI``; ``U(a,a)`` is the constant a).
 
-Keys are the fields of :class:`~hrpstop.disturbances.Disturbance` except
+Keys are the fields of :class:`~hrpstop.sim.disturbances.Disturbance` except
 ``seed``: each trial's noise seed is derived from the Monte Carlo seed and the
 trial index, never given. Both ends of a range must be valid values of the key
 (the same bounds as a single disturbance), each key may appear once, and the
@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from hrpstop.disturbances import Disturbance
 from hrpstop.errors import ConfigError, HrpstopError
+from hrpstop.sim.disturbances import Disturbance
 
 __all__ = ["DISTURBANCE_KEYS", "Constant", "DisturbanceSpec", "Uniform", "parse_spec"]
 

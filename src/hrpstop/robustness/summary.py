@@ -324,8 +324,8 @@ def write_summary(
     lines: list[dict], cfg: Any, out: Path, bins: int = 6, run: dict[str, Any] | None = None
 ) -> tuple[dict[str, Any], dict[str, str]]:
     """Write ``robustness.json``/``.md``, ``trials.csv`` and the plot (each atomically)."""
-    from hrpstop.cli._common import to_jsonable
-    from hrpstop.robustness.plots import plot_success
+    from hrpstop.jsonable import to_jsonable
+    from hrpstop.viz.robustness_plots import plot_success
 
     run = dict(run or {})
     runs_file = out / "runs.jsonl"

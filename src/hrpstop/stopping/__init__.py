@@ -5,15 +5,12 @@ Modules: :mod:`~hrpstop.stopping.methods` (stop methods by name: ``map3d``,
 (the stop controller: single/double support, landing soon, repeated commands),
 :mod:`~hrpstop.stopping.mapcache` (criteria maps cached on disk),
 :mod:`~hrpstop.stopping.injector` (when the command comes),
-:mod:`~hrpstop.stopping.obstacle` (an obstacle and a rangefinder in the scene),
-:mod:`~hrpstop.stopping.runner` (snapshot-able session, the stop run),
-:mod:`~hrpstop.stopping.trial` (one trial) and :mod:`~hrpstop.stopping.sweep`
-(every command time of a gait cycle, in parallel).
+and :mod:`~hrpstop.stopping.obstacle` (an obstacle and a rangefinder in the scene).
+Trials that run a stop in MuJoCo are in :mod:`hrpstop.runs`.
 """
 
 from hrpstop.stopping.controller import StopController, StopOutcome
 from hrpstop.stopping.methods import MethodContext, StepChoice, StopMethod, get_method, list_methods
-from hrpstop.stopping.trial import TrialResult, run_stop_trial
 
 __all__ = [
     "MethodContext",
@@ -21,8 +18,6 @@ __all__ = [
     "StopController",
     "StopMethod",
     "StopOutcome",
-    "TrialResult",
     "get_method",
     "list_methods",
-    "run_stop_trial",
 ]

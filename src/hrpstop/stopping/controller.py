@@ -28,8 +28,8 @@ from typing import Any, Literal
 
 import numpy as np
 
-from hrpstop.gait import FootPose, FootstepPlan
-from hrpstop.reference import ZmpReference
+from hrpstop.pattern.gait import FootPose, FootstepPlan
+from hrpstop.pattern.reference import ZmpReference
 from hrpstop.stopping.methods import StepChoice, StopMethod, original_step
 
 __all__ = ["MIN_LEAD", "StopController", "StopOutcome"]
@@ -97,7 +97,7 @@ class StopController:
     """Stops one walking controller on command, with one method.
 
     Args:
-        controller: The :class:`hrpstop.walking.WalkingController` to stop.
+        controller: The :class:`hrpstop.control.walking.WalkingController` to stop.
         method: The stop method (from :func:`hrpstop.stopping.methods.get_method`).
         speed_limit: Largest joint-speed ratio a swing re-plan may need [1].
     """

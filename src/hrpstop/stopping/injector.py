@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from hrpstop.errors import ConfigError, PlanError, check_finite
-from hrpstop.gait import FootstepPlan
+from hrpstop.pattern.gait import FootstepPlan
 
 __all__ = ["RangeTrigger", "TimeTrigger", "command_time"]
 

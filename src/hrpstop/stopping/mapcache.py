@@ -34,7 +34,7 @@ def map_cache_dir(explicit: str | os.PathLike[str] | None = None) -> Path:
     """``explicit``, else ``<hrpstop cache>/maps`` (``$HRPSTOP_CACHE_DIR`` or the XDG cache)."""
     if explicit is not None:
         return Path(explicit)
-    from hrpstop.robots.urdf_loader import cache_dir
+    from hrpstop.cache import cache_dir
 
     return cache_dir() / "maps"
 

@@ -128,7 +128,7 @@ class ObstacleWatcher:
     """Moves the obstacle in, fires the stop on the range reading, tracks clearance.
 
     Args:
-        session: The running :class:`hrpstop.stopping.runner.Session` (obstacle scene).
+        session: The running :class:`hrpstop.runs.stop_run.Session` (obstacle scene).
         spec: The obstacle.
         plan: The plan being walked (for the report).
     """

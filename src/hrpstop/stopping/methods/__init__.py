@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from hrpstop.errors import ConfigError
-from hrpstop.gait import WalkParams
+from hrpstop.pattern.gait import WalkParams
 
 __all__ = [
     "MethodContext",
@@ -46,7 +46,7 @@ class MethodContext:
     Attributes:
         walk: The walk being followed (the steady gait a map is built for).
         controller_params: The walking controller's preview parameters
-            (:class:`hrpstop.preview.PreviewParams`).
+            (:class:`hrpstop.pattern.preview.PreviewParams`).
         map_path: Use this criteria-map file instead of the on-disk cache.
         cache_dir: Folder of the map cache (default: the hrpstop cache).
     """
@@ -109,7 +109,7 @@ class StopMethod(ABC):
         """The step to take now, commanded in the single support of ``step_index``.
 
         Args:
-            controller: The :class:`hrpstop.walking.WalkingController` at the command tick.
+            controller: The :class:`hrpstop.control.walking.WalkingController` at the command tick.
             step_index: The step in single support.
             s1_request: A wished foothold [m] (methods with criteria take the nearest
                 admissible s1; others may ignore it).

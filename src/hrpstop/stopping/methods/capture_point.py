@@ -10,7 +10,7 @@ the support foot holds the ZMP at :math:`p`, it runs away as
 command). The earliest landing time is best (the capture point only grows), so
 T_s1 is the first time on the 5 ms grid, from ``t_c + min_swing``, whose step
 (clipped to the step-length limits) the swing leg can reach within its joint
-velocity limits (:meth:`hrpstop.walking.WalkingController.replan_speed_ratio`).
+velocity limits (:meth:`hrpstop.control.walking.WalkingController.replan_speed_ratio`).
 The step width stays fixed, like the other methods; the lateral capture error at
 landing is reported in ``details``.
 """

@@ -1,4 +1,4 @@
-"""Closed-loop runs in MuJoCo: a plan walked by :class:`hrpstop.session.Session`.
+"""Closed-loop runs in MuJoCo: a plan walked by :class:`hrpstop.runs.session.Session`.
 
 :func:`run_plan` walks a plan (optionally disturbed, recorded, with a per-tick
 hook) and reports what the simulated sensors saw; :func:`run_walk` is a straight
@@ -14,12 +14,12 @@ from typing import Any
 
 import numpy as np
 
-from hrpstop.disturbances import Disturbance
-from hrpstop.gait import FootstepPlan, WalkParams, straight_walk
+from hrpstop.control.walking import TickOutput, WalkingConfig, WalkingController
+from hrpstop.pattern.gait import FootstepPlan, WalkParams, straight_walk
 from hrpstop.robots.description import RobotDescription
-from hrpstop.session import Session
-from hrpstop.sim import Measurement
-from hrpstop.walking import TickOutput, WalkingConfig, WalkingController
+from hrpstop.robots.measurement import Measurement
+from hrpstop.runs.session import Session
+from hrpstop.sim.disturbances import Disturbance
 
 __all__ = ["Trace", "run_plan", "run_walk", "walk_params_for"]
 
@@ -124,7 +124,7 @@ def run_plan(
     fell, reason, fall_time = False, None, None
     recorder = None
     if rrd_path is not None:
-        from hrpstop.recording import TrialRecorder
+        from hrpstop.viz.recording import TrialRecorder
 
         recorder = TrialRecorder(rrd_path, session.sim.model)
     wall = time.perf_counter()
@@ -187,9 +187,9 @@ def run_walk(
     rrd_path: str | None = None,
 ) -> tuple[dict[str, Any], Trace]:
     """A straight walk of ``n_steps`` at the robot's suggested gait, standing to standing."""
-    from hrpstop.robots.registry import get_robot, list_robots
+    from hrpstop.robots.registry import get_robot
 
-    robot = get_robot(list_robots()[0] if robot_name is None else robot_name)
+    robot = get_robot(robot_name)
     plan = straight_walk(walk_params_for(robot, n_steps, step_width))
     summary, trace = run_plan(robot, plan, config, rrd_path=rrd_path)
     summary["steps"] = n_steps

@@ -47,6 +47,7 @@ from functools import cached_property
 import numpy as np
 import scipy.linalg
 
+from hrpstop.constants import CONTROL_DT, GRAVITY
 from hrpstop.errors import ConfigError, check_finite, check_positive
 
 __all__ = [
@@ -62,8 +63,8 @@ class PreviewParams:
     """Parameters of the cart-table preview controller."""
 
     com_height: float = 0.814  # z_c [m]
-    gravity: float = 9.81  # g [m] / [s]²
-    dt: float = 0.005  # sampling period [s]
+    gravity: float = GRAVITY  # g [m] / [s]²
+    dt: float = CONTROL_DT  # sampling period [s]
     preview_time: float = 1.6  # preview horizon [s]
     qe: float = 1.0  # weight of the ZMP error [1] / [m]²
     r: float = 1e-6  # weight of the jerk increment [1] / ([m] / [s]³)²

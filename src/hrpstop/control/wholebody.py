@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from hrpstop.constants import CONTROL_DT
 from hrpstop.errors import ConfigError, check_positive
 from hrpstop.robots.description import RobotDescription
 
@@ -248,7 +249,7 @@ class WholeBodyIK:
         )
 
     def converge(
-        self, targets: WholeBodyTargets, dt: float = 0.005, iterations: int = 400
+        self, targets: WholeBodyTargets, dt: float = CONTROL_DT, iterations: int = 400
     ) -> float:
         """Iterate :meth:`solve` on fixed targets (a static solve); return the CoM error [m]."""
         for _ in range(iterations):

@@ -39,9 +39,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hrpstop.constants import GRAVITY
 from hrpstop.errors import ConfigError, check_positive
 from hrpstop.robots.description import SoleGeometry
-from hrpstop.sim import Measurement
+from hrpstop.robots.measurement import Measurement
 
 __all__ = ["FootCorrection", "Stabilizer", "StabilizerGains"]
 
@@ -101,7 +102,7 @@ class Stabilizer:
     ) -> None:
         self.sole = sole
         self.omega = omega
-        self.weight = mass * 9.81
+        self.weight = mass * GRAVITY
         self.dt = dt
         self.gains = StabilizerGains() if gains is None else gains
         self.tilt = {"left": np.zeros(2), "right": np.zeros(2)}  # (roll, pitch) [rad]

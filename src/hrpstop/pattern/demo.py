@@ -8,9 +8,9 @@ from typing import Any
 import numpy as np
 
 from hrpstop.errors import PlanError
-from hrpstop.gait import WalkParams, straight_walk
-from hrpstop.pattern import PatternGenerator
-from hrpstop.preview import PreviewGains, PreviewParams
+from hrpstop.pattern.gait import WalkParams, straight_walk
+from hrpstop.pattern.generator import PatternGenerator
+from hrpstop.pattern.preview import PreviewGains, PreviewParams
 
 __all__ = ["run_stop_demo"]
 

@@ -34,7 +34,7 @@ import numpy as np
 from hrpstop.errors import ConfigError, check_finite
 from hrpstop.robots import names
 from hrpstop.robots.description import RobotDescription
-from hrpstop.sim import Measurement
+from hrpstop.robots.measurement import Measurement
 
 __all__ = ["Disturbance", "DisturbanceState", "parse_disturbance"]
 

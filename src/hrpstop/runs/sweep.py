@@ -14,7 +14,7 @@ double support, where all stop in place, or ``map3d`` and ``online`` when they
 agree) would run the identical deterministic trial: it is simulated once and its
 row is shared (``shared_with`` names the method whose run it is).
 
-With a :class:`~hrpstop.disturbances.Disturbance` (``SweepConfig.disturbance``)
+With a :class:`~hrpstop.sim.disturbances.Disturbance` (``SweepConfig.disturbance``)
 every trial is disturbed the same way: model error, floor and sensor noise act
 from the start of the walk, and the push comes ``push_time`` after each
 trial's own command tick. (Random disturbances, drawn per trial, are the Monte
@@ -38,15 +38,15 @@ from typing import Any
 import numpy as np
 
 from hrpstop.atomic import atomic_path, atomic_write_text
-from hrpstop.disturbances import Disturbance
 from hrpstop.errors import ConfigError
-from hrpstop.gait import straight_walk
-from hrpstop.robots.registry import get_robot, list_robots
+from hrpstop.pattern.gait import straight_walk
+from hrpstop.robots.registry import get_robot
+from hrpstop.runs.stop_run import MAX_AFTER_END, Session, stop_run
+from hrpstop.runs.trial import prepare_method
+from hrpstop.runs.walk import walk_params_for
+from hrpstop.sim.disturbances import Disturbance
 from hrpstop.stopping.controller import StopController
 from hrpstop.stopping.methods import list_methods
-from hrpstop.stopping.runner import MAX_AFTER_END, Session, stop_run
-from hrpstop.stopping.trial import prepare_method
-from hrpstop.trial import walk_params_for
 
 __all__ = ["ALL_METHODS", "SweepConfig", "command_grid", "run_sweep", "summarize", "write_outputs"]
 
@@ -136,7 +136,7 @@ _WORKER: dict[str, Any] = {}
 
 
 def _init_worker(cfg: SweepConfig) -> None:
-    robot = get_robot(list_robots()[0] if cfg.robot is None else cfg.robot)
+    robot = get_robot(cfg.robot)
     walk = walk_params_for(robot, cfg.n_steps)
     plan = straight_walk(walk)
     # No push while walking to the commands: each trial starts its own push clock.
@@ -241,7 +241,7 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
     """Run the sweep; return ``{"rows", "summary"}`` (rows sorted by method, command time)."""
     from tqdm import tqdm
 
-    robot = get_robot(list_robots()[0] if cfg.robot is None else cfg.robot)
+    robot = get_robot(cfg.robot)
     walk = walk_params_for(robot, cfg.n_steps)
     plan = straight_walk(walk)
     probe = Session(robot, plan, settle=0.0)
@@ -395,7 +395,7 @@ def write_outputs(result: dict[str, Any], out_dir: str | os.PathLike[str]) -> di
     writer.writeheader()
     writer.writerows(rows)
     atomic_write_text(out / "sweep.csv", buf.getvalue())
-    from hrpstop.cli._common import to_jsonable
+    from hrpstop.jsonable import to_jsonable
 
     atomic_write_text(
         out / "summary.json", json.dumps(to_jsonable(result["summary"]), indent=2) + "\n"

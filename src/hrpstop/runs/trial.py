@@ -15,14 +15,15 @@ from typing import Any
 
 import numpy as np
 
-from hrpstop.disturbances import Disturbance
-from hrpstop.gait import FootstepPlan, straight_walk
-from hrpstop.robots.registry import get_robot, list_robots
+from hrpstop.control.walking import WalkingConfig
+from hrpstop.pattern.gait import FootstepPlan, straight_walk
+from hrpstop.robots.registry import get_robot
+from hrpstop.runs.stop_run import MAX_AFTER_END, Session, StopMetrics, StopRun, stop_run
+from hrpstop.runs.walk import walk_params_for
+from hrpstop.sim.disturbances import Disturbance
 from hrpstop.stopping.controller import StopController, StopOutcome
 from hrpstop.stopping.injector import TimeTrigger, command_time
 from hrpstop.stopping.methods import MethodContext, StopMethod, get_method, list_methods
-from hrpstop.stopping.runner import MAX_AFTER_END, Session, StopMetrics, StopRun, stop_run
-from hrpstop.trial import walk_params_for
 
 __all__ = ["DEFAULT_METHOD", "TrialResult", "prepare_method", "result_of", "run_stop_trial"]
 
@@ -54,7 +55,7 @@ class TrialResult:
         obstacle: Obstacle facts (clearance, touched), when there was one.
         rrd: Recording path, if one was written.
         disturbance: The trial's disturbance parameters
-            (:meth:`hrpstop.disturbances.Disturbance.to_dict`), None when undisturbed.
+            (:meth:`hrpstop.sim.disturbances.Disturbance.to_dict`), None when undisturbed.
         push_applied: Impulse actually applied at the waist [N s] (less than asked
             when the run ended first).
     """
@@ -166,10 +167,10 @@ def run_stop_trial(
         obstacle: An :class:`hrpstop.stopping.obstacle.ObstacleSpec`: the command comes
             when the rangefinder sees it (instead of ``tc``/``at``).
         s1_request: Wished foothold [m] (the admissible s1 nearest it is taken).
-        config: :class:`hrpstop.walking.WalkingConfig` of the walking controller.
+        config: :class:`hrpstop.control.walking.WalkingConfig` of the walking controller.
         map_path: Criteria map file for ``map3d``/``map2d`` (default: the disk cache).
         disturbance: Pushes, model error, F/T noise/delay, floor changes
-            (:class:`hrpstop.disturbances.Disturbance`). Model, floor and sensor
+            (:class:`hrpstop.sim.disturbances.Disturbance`). Model, floor and sensor
             disturbances act from the start of the walk; the push timing counts from
             the stop command. Recorded in the result (``disturbance``, ``push_applied``).
 
@@ -181,10 +182,10 @@ def run_stop_trial(
 
     if method not in list_methods():
         get_method(method, None)  # type: ignore[arg-type]  # raises, listing the names
-    robot = get_robot(list_robots()[0] if robot_name is None else robot_name)
+    robot = get_robot(robot_name)
     walk = walk_params_for(robot, n_steps)
     plan: FootstepPlan = straight_walk(walk)
-    dt = config.control_dt if config is not None else 0.005
+    dt = (WalkingConfig() if config is None else config).control_dt
     hooks: tuple = ()
     model = None
     watcher = None
@@ -224,7 +225,7 @@ def run_stop_trial(
         timeout = trigger_time + session.dt
     recorder = None
     if rrd_path is not None:
-        from hrpstop.recording import TrialRecorder
+        from hrpstop.viz.recording import TrialRecorder
 
         recorder = TrialRecorder(rrd_path, session.sim.model)
     try:
@@ -247,7 +248,7 @@ def run_stop_trial(
     result = result_of(robot.name, method, run, facts, rrd_path, session)
     out = result.to_dict()
     if frames_path is not None:
-        from hrpstop.filmstrip import render_filmstrip
+        from hrpstop.viz.filmstrip import render_filmstrip
 
         marks = {}
         if out.get("command_time") is not None:

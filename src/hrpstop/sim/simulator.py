@@ -5,24 +5,23 @@ references every control period (5 ms), as on HRP-2. Each control tick the
 simulator can report the ZMP measured from the ankle force/torque sensors, the
 support polygon of the soles in contact, and whether the robot fell.
 
-A fall is declared when the waist drops below ``min_base_height`` of its
-half-sitting height, when the waist tilts more than ``max_tilt``, or when any
-geom other than a sole touches the floor.
+What counts as a fall is :class:`hrpstop.sim.failure.FallCriteria`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import mujoco
 import numpy as np
 
-from hrpstop.errors import ConfigError, SimulationError, check_positive
+from hrpstop.constants import CONTROL_DT
+from hrpstop.errors import ConfigError, SimulationError
 from hrpstop.robots import loading
 from hrpstop.robots.description import RobotDescription
-from hrpstop.sensing import FeetSensing, signed_distance_to_polygon
+from hrpstop.robots.measurement import Measurement
+from hrpstop.sim.failure import FallCriteria, floor_contact_reason
+from hrpstop.sim.sensing import FeetSensing, signed_distance_to_polygon
 
-__all__ = ["FallCriteria", "Measurement", "Simulator"]
+__all__ = ["Simulator"]
 
 
 def _hull8(points: np.ndarray) -> np.ndarray:
@@ -46,36 +45,6 @@ def _hull8(points: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1])
 
 
-@dataclass(frozen=True)
-class FallCriteria:
-    """When the robot counts as fallen."""
-
-    min_base_height: float = 0.6  # [1] fraction of the half-sitting waist height
-    max_tilt: float = 0.6  # [rad] waist tilt from vertical
-
-    def __post_init__(self) -> None:
-        check_positive("min_base_height", self.min_base_height)
-        check_positive("max_tilt", self.max_tilt)
-
-
-@dataclass(frozen=True)
-class Measurement:
-    """What the simulated sensors and the contact state say at one instant."""
-
-    time: float  # [s]
-    zmp_in_world: np.ndarray  # (2,) combined ZMP from the ankle F/T sensors [m]; NaN if airborne
-    foot_zmp_in_world: np.ndarray  # (2, 2) per foot (left, right) [m]; NaN when unloaded
-    normal_force: np.ndarray  # (2,) vertical ground reaction per foot [N]
-    in_contact: np.ndarray  # (2,) bool, left and right sole
-    support_polygon_in_world: np.ndarray  # (M, 2) counter-clockwise [m]
-    support_margin: float  # signed distance of the ZMP inside the polygon [m]
-    com_in_world: np.ndarray  # (3,) [m]
-    base_position_in_world: np.ndarray  # (3,) [m]
-    base_tilt: float  # [rad]
-    fell: bool
-    fall_reason: str | None
-
-
 class Simulator:
     """A robot in its MuJoCo scene, driven by joint-angle references.
 
@@ -90,7 +59,7 @@ class Simulator:
     def __init__(
         self,
         robot: RobotDescription,
-        control_dt: float = 0.005,
+        control_dt: float = CONTROL_DT,
         fall: FallCriteria | None = None,
         model: mujoco.MjModel | None = None,
     ) -> None:
@@ -127,7 +96,7 @@ class Simulator:
 
     def _fast_tables(self) -> dict:
         """Ids and constants of :meth:`_feet_fast`, read once (as FeetSensing reads them)."""
-        from hrpstop.sensing import MIN_NORMAL_FORCE
+        from hrpstop.sim.sensing import MIN_NORMAL_FORCE
 
         m = self.model
         ft = [m.site(f.ankle_ft_site).id for f in self.robot.feet]
@@ -192,22 +161,12 @@ class Simulator:
         return float(self.data.time)
 
     def _illegal_contact(self) -> str | None:
-        d = self.data
-        ncon = d.ncon
-        if not ncon:
-            return None
-        g1, g2 = d.contact.geom1[:ncon], d.contact.geom2[:ncon]
-        other = np.where(g1 == self._floor, g2, g1)
-        bad = ((g1 == self._floor) | (g2 == self._floor)) & ~np.isin(other, self._sole_geom_ids)
-        if bad.any():
-            geom = int(other[np.argmax(bad)])
-            return f"{self.model.geom(geom).name or geom} touched the floor"
-        return None
+        return floor_contact_reason(self.model, self.data, self._floor, self._sole_geom_ids)
 
     def _feet_fast(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Ground force in world (2, 3), per-foot ZMP (2, 2), contact (2,), corners (2, 4, 2).
 
-        The same quantities as :class:`~hrpstop.sensing.FeetSensing` computes
+        The same quantities as :class:`~hrpstop.sim.sensing.FeetSensing` computes
         (a test holds them equal to 1e-12), in a handful of array operations: the
         measurement runs every 5 ms tick and was half of the closed loop's cost.
         """
@@ -261,7 +220,7 @@ class Simulator:
         return force_w, zmp, contact, corners
 
     def _reference_feet(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """What :meth:`_feet_fast` computes, through :class:`~hrpstop.sensing.FeetSensing`."""
+        """What :meth:`_feet_fast` computes, through :class:`~hrpstop.sim.sensing.FeetSensing`."""
         meas = self.sensing.measure(self.data)
         contact = self.sensing.soles_in_contact(self.model, self.data)
         return (meas.force_in_world, meas.zmp_in_world, contact,
@@ -293,12 +252,8 @@ class Simulator:
         base_pos = d.xpos[self._base_body].copy()
         zaxis = d.xmat[self._base_body].reshape(3, 3)[:, 2]
         tilt = float(np.arccos(np.clip(zaxis[2], -1.0, 1.0)))
-        reason = None
-        if base_pos[2] < self.fall.min_base_height * self._nominal_base_height:
-            reason = f"waist at {base_pos[2]:.3f} m"
-        elif tilt > self.fall.max_tilt:
-            reason = f"waist tilted {tilt:.2f} rad"
-        else:
+        reason = self.fall.base_reason(base_pos[2], self._nominal_base_height, tilt)
+        if reason is None:
             reason = self._illegal_contact()
         return Measurement(
             time=float(d.time),

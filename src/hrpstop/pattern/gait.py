@@ -20,7 +20,7 @@ from typing import Literal
 import numpy as np
 
 from hrpstop.errors import ConfigError, PlanError, check_finite, check_positive
-from hrpstop.reference import ZmpReference
+from hrpstop.pattern.reference import ZmpReference
 
 __all__ = [
     "FOOT_SIDES",

@@ -18,35 +18,37 @@ from hrpstop.errors import check_positive, check_range
 from hrpstop.robots import names
 from hrpstop.robots.description import RobotDescription
 from hrpstop.robots.loading import mujoco_model, new_data
-from hrpstop.sensing import FeetSensing, contact_cop_in_world, signed_distance_to_polygon
+from hrpstop.sim.failure import FallCriteria, floor_contact_reason
+from hrpstop.sim.sensing import FeetSensing, contact_cop_in_world, signed_distance_to_polygon
 
 __all__ = ["FallDetector", "StandResult", "run_standing"]
 
-FALL_BASE_HEIGHT_RATIO = 0.6  # fell when the base drops below this fraction of its start height
-FALL_TILT = 0.7854  # [rad] fell when the base tilts more than this from upright
 
 
 class FallDetector:
-    """Decides whether the robot has fallen: a non-sole geom on the floor, a low or tilted base."""
+    """Decides whether the robot has fallen, by :class:`~hrpstop.sim.failure.FallCriteria`."""
 
-    def __init__(self, model: mujoco.MjModel, robot: RobotDescription, base_height: float):
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        robot: RobotDescription,
+        base_height: float,
+        criteria: FallCriteria | None = None,
+    ):
         """Prepare the detector for ``model``; ``base_height`` is the start height [m]."""
+        self._model = model
         self._floor = model.geom(names.FLOOR_GEOM).id
         self._soles = np.array([model.geom(f.sole_geom).id for f in names.FEET])
         self._base = model.body(robot.base_body).id
-        self._min_height = FALL_BASE_HEIGHT_RATIO * base_height
-        self._min_cos_tilt = float(np.cos(FALL_TILT))
+        self._base_height = base_height
+        self._criteria = FallCriteria() if criteria is None else criteria
 
     def fell(self, data: mujoco.MjData) -> bool:
         """True if the robot lies on the floor or is about to."""
-        if data.xpos[self._base][2] < self._min_height:
+        tilt = float(np.arccos(np.clip(data.xmat[self._base][8], -1.0, 1.0)))
+        if self._criteria.base_reason(data.xpos[self._base][2], self._base_height, tilt):
             return True
-        if data.xmat[self._base][8] < self._min_cos_tilt:  # z axis of the base vs world z
-            return True
-        g1, g2 = data.contact.geom1, data.contact.geom2
-        other = np.where(g1 == self._floor, g2, np.where(g2 == self._floor, g1, -1))
-        other = other[other >= 0]
-        return bool(np.any(~np.isin(other, self._soles)))
+        return floor_contact_reason(self._model, data, self._floor, self._soles) is not None
 
 
 @dataclass(frozen=True)

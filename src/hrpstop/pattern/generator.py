@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from hrpstop.errors import PlanError
-from hrpstop.preview import PreviewController, PreviewGains, simulate_batch
-from hrpstop.reference import ZmpReference
+from hrpstop.pattern.preview import PreviewController, PreviewGains, simulate_batch
+from hrpstop.pattern.reference import ZmpReference
 
 __all__ = ["PatternGenerator", "PatternSample"]
 

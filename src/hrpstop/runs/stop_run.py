@@ -1,6 +1,6 @@
 """Closed-loop stop runs in MuJoCo: a session that can be snapshotted, and the stop run.
 
-The closed loop itself is :class:`hrpstop.session.Session` (re-exported here):
+The closed loop itself is :class:`hrpstop.runs.session.Session` (re-exported here):
 the robot's walking controller and simulator ticking together, on any scene
 model (e.g. one with an obstacle), with snapshots so a sweep walks once and
 starts every trial from the command tick.
@@ -20,11 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from hrpstop.session import Session, SessionSnapshot
-from hrpstop.sim import Measurement
+from hrpstop.control.walking import TickOutput
+from hrpstop.robots.measurement import Measurement
+from hrpstop.runs.session import Session, SessionSnapshot
+from hrpstop.runs.walk import Trace
 from hrpstop.stopping.controller import StopController, StopOutcome
-from hrpstop.trial import Trace
-from hrpstop.walking import TickOutput
 
 __all__ = [
     "MAX_AFTER_END",
@@ -127,7 +127,7 @@ def stop_run(
         stopper: The stop controller of the session's walking controller.
         trigger: Fires the command (checked after every tick); None commands at once.
         timeout: Latest plan-clock time [s] to wait for the trigger.
-        recorder: A :class:`hrpstop.recording.TrialRecorder`, or None.
+        recorder: A :class:`hrpstop.viz.recording.TrialRecorder`, or None.
         hooks: Called after every tick; a string they return is logged as an event.
         s1_request: Wished foothold of the command [m].
         record_trace: Keep the per-tick trace of the whole run (metrics need the

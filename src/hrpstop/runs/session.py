@@ -9,7 +9,7 @@ disturbance says so; the returned measurement is the true one).
 :meth:`Session.snapshot` / :meth:`Session.restore` save and return to a tick
 exactly (physics, controller and disturbance state continue bit for bit), so a
 sweep walks once and starts every trial from the command tick. Every closed-loop
-run in hrpstop (:func:`hrpstop.trial.run_plan`, the stop runs and sweeps) goes
+run in hrpstop (:func:`hrpstop.runs.walk.run_plan`, the stop runs and sweeps) goes
 through this class.
 """
 
@@ -21,13 +21,14 @@ from typing import Any
 
 import numpy as np
 
-from hrpstop.disturbances import Disturbance, DisturbanceState
+from hrpstop.control.walking import TickOutput, WalkingConfig, WalkingController
 from hrpstop.errors import SimulationError
-from hrpstop.gait import FootstepPlan
+from hrpstop.pattern.gait import FootstepPlan
 from hrpstop.robots import loading
 from hrpstop.robots.description import RobotDescription
-from hrpstop.sim import Measurement, Simulator
-from hrpstop.walking import TickOutput, WalkingConfig, WalkingController
+from hrpstop.robots.measurement import Measurement
+from hrpstop.sim.disturbances import Disturbance, DisturbanceState
+from hrpstop.sim.simulator import Simulator
 
 __all__ = ["SETTLE_TIME", "Session", "SessionSnapshot"]
 

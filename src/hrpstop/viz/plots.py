@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from hrpstop.atomic import atomic_path
-from hrpstop.trial import Trace
+from hrpstop.runs.walk import Trace
 
 __all__ = ["plot_zmp_vs_polygon"]
 

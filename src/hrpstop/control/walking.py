@@ -10,40 +10,77 @@ cubic spline that keeps its position and velocity continuous.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
+from hrpstop.constants import CONTROL_DT
+from hrpstop.control.swing import CubicSegment, FootTrajectory
+from hrpstop.control.wholebody import FootTarget, IkGains, IkResult, WholeBodyIK, WholeBodyTargets
 from hrpstop.errors import ConfigError, check_positive
-from hrpstop.gait import FootPose, FootstepPlan, Phase, Step
-from hrpstop.pattern import PatternGenerator, PatternSample
-from hrpstop.preview import PreviewGains, PreviewParams
+from hrpstop.pattern.gait import FootPose, FootstepPlan, Phase, Step
+from hrpstop.pattern.generator import PatternGenerator, PatternSample
+from hrpstop.pattern.preview import PreviewGains, PreviewParams
 from hrpstop.robots.description import RobotDescription
-from hrpstop.sim import Measurement
-from hrpstop.swing import CubicSegment, FootTrajectory
-from hrpstop.wholebody import FootTarget, IkGains, IkResult, WholeBodyIK, WholeBodyTargets
+from hrpstop.robots.measurement import Measurement
 
 __all__ = ["TickOutput", "WalkingConfig", "WalkingController", "half_sitting_configuration"]
 
 
 @dataclass(frozen=True)
 class WalkingConfig:
-    """Parameters of the walking controller."""
+    """Parameters of the walking controller.
+
+    ``preview`` holds the pattern generator's parameters, the control period
+    among them (:attr:`control_dt`). Its ``com_height`` is the cart-table z_c and
+    the CoM height the whole-body IK holds; when ``preview`` is None it is
+    :func:`cart_table_height` of the robot (its CoM above the soles at
+    half-sitting), with the other parameters at their defaults.
+    """
 
     lift_height: float = 0.04  # [m] swing-foot lift at mid-swing
-    control_dt: float = 0.005  # [s]
-    preview_time: float = 1.6  # [s]
-    qe: float = 1.0
-    r: float = 1e-6
+    preview: PreviewParams | None = None  # None: the defaults at the robot's CoM height
     stabilizer: bool = True  # close the force-split loop (and optional DCM / ankle loops)
-    stabilizer_gains: object | None = None  # hrpstop.stabilizer.StabilizerGains; None: defaults
+    stabilizer_gains: object | None = None  # control.stabilizer.StabilizerGains; None: defaults
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)
-        check_positive("control_dt", self.control_dt)
+        if self.preview is not None and not isinstance(self.preview, PreviewParams):
+            raise ConfigError(f"preview must be PreviewParams or None, got {type(self.preview)}")
         if self.lift_height > 0.3:
             raise ConfigError(f"lift_height={self.lift_height} m; valid: (0, 0.3] m")
+
+
+    @property
+    def control_dt(self) -> float:
+        """Control period [s]."""
+        return CONTROL_DT if self.preview is None else self.preview.dt
+
+    def preview_params(self, robot: RobotDescription) -> PreviewParams:
+        """The pattern generator's parameters for ``robot`` (z_c resolved)."""
+        if self.preview is not None:
+            return self.preview
+        return PreviewParams(com_height=cart_table_height(robot))
+
+
+@functools.lru_cache(maxsize=16)
+def cart_table_height(robot: RobotDescription) -> float:
+    """The robot's CoM height above its left sole at half-sitting, waist upright [m].
+
+    Computed with Pinocchio at :func:`half_sitting_configuration`: the z_c of the
+    cart-table model unless the configuration gives another.
+    """
+    from hrpstop.robots import loading
+
+    model = loading.pinocchio_model(robot)
+    data = model.createData()
+    q = half_sitting_configuration(robot, model)
+    com = pin.centerOfMass(model, data, q)
+    pin.framesForwardKinematics(model, data, q)
+    sole = data.oMf[model.getFrameId(robot.feet[0].sole_site)].translation
+    return float(com[2] - sole[2])
 
 
 @dataclass(frozen=True)
@@ -95,9 +132,10 @@ class WalkingController:
         self.plan = plan
         self.dt = self.config.control_dt
         # Stand: put the soles on the plan's start poses and the CoM over their midpoint,
-        # at the half-sitting CoM height, which is also the cart-table's z_c.
+        # at the cart-table's z_c.
+        params = self.config.preview_params(robot)
         self.ik.update()
-        self.com_height = float(self.ik.com()[2] - self.ik.foot_pose("left").translation[2])
+        self.com_height = params.com_height
         start = {"left": _pose4(plan.left_start), "right": _pose4(plan.right_start)}
         mid = 0.5 * (start["left"][:2] + start["right"][:2])
         self.standing_targets = WholeBodyTargets(
@@ -108,20 +146,13 @@ class WalkingController:
         )
         self.ik.converge(self.standing_targets, self.dt)
         self.initial_q = self.ik.q.copy()
-        params = PreviewParams(
-            com_height=self.com_height,
-            dt=self.dt,
-            preview_time=self.config.preview_time,
-            qe=self.config.qe,
-            r=self.config.r,
-        )
         self.gains = PreviewGains.from_params(params)
         self.generator = PatternGenerator(self.gains, plan.zmp_reference(), mid)
         self.feet = {side: FootTrajectory(start[side]) for side in ("left", "right")}
         self._add_swings(plan, after=-np.inf)
         self.stabilizer = None
         if self.config.stabilizer:
-            from hrpstop.stabilizer import Stabilizer
+            from hrpstop.control.stabilizer import Stabilizer
 
             self.stabilizer = Stabilizer(
                 robot.sole, self.gains.params.omega, robot.mass, self.dt,
