@@ -108,10 +108,10 @@ def test_trial_from_the_nominal_snapshot_is_the_trial_from_standing(monkeypatch)
 
 
 def test_stop_trial_records_its_disturbance():
-    from hrpstop.runs.trial import run_stop_trial
+    from conftest import stop_row
 
     d = Disturbance(push=8.0, push_dir=math.pi / 2, push_time=0.05, friction=0.8, seed=3)
-    res = run_stop_trial(0.3, step=1, method="capture-point", n_steps=4, disturbance=d)
+    res = stop_row(0.3, step=1, method="capture-point", n_steps=4, disturbance=d)
     assert res["disturbance"] == d.to_dict() and res["push_applied"] == pytest.approx(8.0)
     assert not res["fell"]
 

@@ -1,14 +1,14 @@
 """An obstacle seen by the rangefinder triggers the stop; the robot rests before touching it."""
 
 import pytest
+from conftest import stop_row
 
 from hrpstop import ConfigError
-from hrpstop.runs.trial import run_stop_trial
 from hrpstop.stopping.obstacle import ObstacleSpec
 
 
 def test_obstacle_moved_into_the_path_stops_the_robot_before_it():
-    out = run_stop_trial(method="map3d", obstacle=ObstacleSpec(appear_at=5.0, distance=0.7))
+    out = stop_row(method="map3d", obstacle=ObstacleSpec(appear_at=5.0, distance=0.7))
     obs = out["obstacle"]
     assert obs["seen"] and out["commanded"]
     assert 0 < obs["range_at_command"] < 0.8
@@ -26,4 +26,4 @@ def test_bad_obstacle_parameters_are_clear_errors():
     with pytest.raises(ConfigError, match="threshold"):
         ObstacleSpec(threshold=0.0)
     with pytest.raises(ConfigError, match="either a command time"):
-        run_stop_trial(0.3, obstacle=ObstacleSpec())
+        stop_row(0.3, obstacle=ObstacleSpec())

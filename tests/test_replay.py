@@ -1,16 +1,16 @@
 """A stop trial's recording holds the robot, CoM, ZMPs, polygon, feet and the stop annotations."""
 
 import pytest
+from conftest import stop_row
 
 from hrpstop.cli import main
-from hrpstop.runs.trial import run_stop_trial
 from hrpstop.viz.recording import ENTITIES, recorded_entities
 
 
 @pytest.fixture(scope="module")
 def recording(tmp_path_factory):
     path = tmp_path_factory.mktemp("rrd") / "stop.rrd"
-    out = run_stop_trial(0.3, step=2, method="map3d", n_steps=4, rrd_path=str(path))
+    out = stop_row(0.3, step=2, method="map3d", n_steps=4, rrd=str(path))
     assert not out["fell"]
     return path
 

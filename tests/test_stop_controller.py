@@ -3,24 +3,19 @@
 import pytest
 
 from hrpstop import ConfigError
-from hrpstop.pattern.gait import straight_walk
-from hrpstop.robots.registry import get_robot
-from hrpstop.runs.stop_run import Session
-from hrpstop.runs.trial import prepare_method
-from hrpstop.runs.walk import walk_params_for
+from hrpstop.runs.spec import TrialSpec
+from hrpstop.runs.trial import build_trial
 from hrpstop.stopping import StopController, get_method, list_methods
 from hrpstop.stopping.injector import command_time
-from hrpstop.stopping.methods import MethodContext, StepChoice, StopMethod, register_method
+from hrpstop.stopping.methods import StepChoice, StopMethod, register_method
 
 
 @pytest.fixture(scope="module")
 def walking():
-    robot = get_robot("kairo")
-    walk = walk_params_for(robot, 6)
-    plan = straight_walk(walk)
-    session = Session(robot, plan)
-    session.advance_to(command_time(plan, session.dt, tc=0.3, step=3))
-    return session, walk, session.snapshot()
+    spec = TrialSpec(robot="kairo", n_steps=6, method="map3d")
+    session = build_trial(spec).session
+    session.advance_to(command_time(spec.plan, session.dt, tc=0.3, step=3))
+    return session, spec, session.snapshot()
 
 
 def test_registry_lists_the_four_methods_and_explains_unknown_names():
@@ -30,7 +25,7 @@ def test_registry_lists_the_four_methods_and_explains_unknown_names():
 
 
 def test_registry_is_open_for_one_more_method(walking):
-    session, walk, snap = walking
+    session, spec, snap = walking
 
     @register_method("test-half-step")
     class HalfStep(StopMethod):
@@ -39,15 +34,15 @@ def test_registry_is_open_for_one_more_method(walking):
 
     assert "test-half-step" in list_methods()
     session.restore(snap)
-    method = get_method("test-half-step", MethodContext(walk, session.controller.gains.params))
+    method = get_method("test-half-step", spec.method_context())
     out = StopController(session.controller, method).command()
     assert (out.s1, out.ts1, out.rule) == (0.1, 0.8, "half")
 
 
 def test_repeated_commands_are_accepted_and_change_nothing(walking):
-    session, walk, snap = walking
+    session, spec, snap = walking
     session.restore(snap)
-    stopper = StopController(session.controller, prepare_method("map3d", session, walk))
+    stopper = StopController(session.controller, spec.stop_method("map3d"))
     first = stopper.command()
     assert first.changed and first.phase == "single" and first.s1 is not None
     plan = session.controller.plan
@@ -63,21 +58,21 @@ def test_repeated_commands_are_accepted_and_change_nothing(walking):
 
 
 def test_requested_foothold_takes_the_nearest_admissible_step(walking):
-    session, walk, snap = walking
+    session, spec, snap = walking
     session.restore(snap)
-    stopper = StopController(session.controller, prepare_method("map3d", session, walk))
+    stopper = StopController(session.controller, spec.stop_method("map3d"))
     out = stopper.command(s1_request=0.1)
     lo, hi = out.details["s1_interval"]
     assert lo <= out.s1 <= hi and out.s1 == pytest.approx(0.1, abs=1e-3)
 
 
 def test_double_support_stops_in_place_without_a_reference_jump(walking):
-    session, walk, snap = walking
+    session, spec, snap = walking
     session.restore(snap)
     c = session.controller
     session.advance_to(command_time(c.plan, session.dt, tc=0.82, step=3))
     before = c.generator.window()[0].copy()
-    out = StopController(c, prepare_method("finish-step", session, walk)).command()
+    out = StopController(c, spec.stop_method("finish-step")).command()
     assert out.phase == "double" and out.rule == "stop_in_place" and out.s1 is None
     after = c.generator.window()[0]
     assert abs(after - before).max() < 1e-12  # the reference continues from where it was

@@ -3,9 +3,9 @@
 import math
 
 import pytest
+from conftest import stop_row
 
 from hrpstop import ConfigError, PlanError
-from hrpstop.runs.trial import run_stop_trial
 
 T_F = 0.265  # [s] kairo's limit time from its map (max(T_s1) before, min(T_s1) after)
 
@@ -16,7 +16,7 @@ def finish():
 
     def get(tc):
         if tc not in cache:
-            cache[tc] = run_stop_trial(tc, step=3, method="finish-step", n_steps=6)
+            cache[tc] = stop_row(tc, step=3, method="finish-step", n_steps=6)
         return cache[tc]
 
     return get
@@ -24,7 +24,7 @@ def finish():
 
 @pytest.mark.parametrize("tc", [0.05, T_F - 0.02, T_F + 0.02, 0.7])
 def test_map3d_stop_in_single_support_does_not_fall_and_beats_finish_step(tc, finish):
-    out = run_stop_trial(tc, step=3, method="map3d", n_steps=6)
+    out = stop_row(tc, step=3, method="map3d", n_steps=6)
     naive = finish(tc)
     assert out["phase"] == "single" and naive["phase"] == "single"
     assert not out["fell"], out["fall_reason"]
@@ -39,8 +39,8 @@ def test_map3d_stop_in_single_support_does_not_fall_and_beats_finish_step(tc, fi
 
 
 def test_previous_method_and_online_stop_too():
-    m2 = run_stop_trial(0.4, step=3, method="map2d", n_steps=6)
-    on = run_stop_trial(0.4, step=3, method="online", n_steps=6)
+    m2 = stop_row(0.4, step=3, method="map2d", n_steps=6)
+    on = stop_row(0.4, step=3, method="online", n_steps=6)
     assert not m2["fell"] and not on["fell"]
     assert m2["ts1"] == pytest.approx(0.8)  # the previous method keeps the landing time
     assert on["s1"] < m2["s1"]  # re-timing the landing allows a shorter step (Fig. 8)
@@ -56,7 +56,7 @@ def test_stop_in_double_support_stops_in_place(finish):
 
 
 def test_landing_soon_keeps_the_original_step():
-    out = run_stop_trial(0.785, step=3, method="map3d", n_steps=6)
+    out = stop_row(0.785, step=3, method="map3d", n_steps=6)
     assert out["landing_soon"] and out["rule"] == "landing_soon"
     assert out["s1"] == pytest.approx(0.2) and out["ts1"] == pytest.approx(0.8)
     assert out["speed_ratio"] > 1.0
@@ -66,15 +66,15 @@ def test_landing_soon_keeps_the_original_step():
 
 def test_bad_command_time_is_a_clear_error():
     with pytest.raises(ConfigError, match=r"tc=1.5 s .*valid: \[0, 0.9\)"):
-        run_stop_trial(1.5, step=3)
+        stop_row(1.5, step=3)
     with pytest.raises(ConfigError, match=r"tc=-0\.1"):
-        run_stop_trial(-0.1, step=3)
+        stop_row(-0.1, step=3)
     with pytest.raises(ConfigError, match=r"method='teleport'; valid: map3d, map2d, online"):
-        run_stop_trial(0.2, method="teleport")
+        stop_row(0.2, method="teleport")
     with pytest.raises(PlanError, match=r"step=40; valid: 0\.\.5"):
-        run_stop_trial(0.2, step=40, n_steps=6)
+        stop_row(0.2, step=40, n_steps=6)
     with pytest.raises(ConfigError, match="exactly one of tc"):
-        run_stop_trial(0.2, at=3.0)
+        stop_row(0.2, at=3.0)
     with pytest.raises(ConfigError, match=r"at=99"):
-        run_stop_trial(None, at=99.0)
+        stop_row(None, at=99.0)
     assert not math.isnan(T_F)

@@ -6,12 +6,10 @@ import json
 import pytest
 
 from hrpstop import ConfigError
-from hrpstop.pattern.gait import straight_walk
-from hrpstop.robots.registry import get_robot
-from hrpstop.runs.stop_run import Session, stop_run
+from hrpstop.runs.spec import TrialSpec
+from hrpstop.runs.stop_run import run_stop
 from hrpstop.runs.sweep import SweepConfig, run_sweep, write_outputs
-from hrpstop.runs.trial import prepare_method
-from hrpstop.runs.walk import walk_params_for
+from hrpstop.runs.trial import build_trial
 from hrpstop.stopping.controller import StopController
 from hrpstop.stopping.injector import TimeTrigger, command_time
 
@@ -57,20 +55,19 @@ def test_small_sweep_map3d_never_falls_and_is_shorter_in_single_support(sweep):
 
 
 def test_a_trial_from_a_snapshot_is_the_trial_from_standing():
-    robot = get_robot("kairo")
-    walk = walk_params_for(robot, 6)
-    plan = straight_walk(walk)
-    t_cmd = command_time(plan, 0.005, tc=0.3, step=3)
-    a = Session(robot, plan)
-    method = prepare_method("map3d", a, walk)
-    run_a = stop_run(a, StopController(a.controller, method), TimeTrigger(t_cmd), timeout=t_cmd)
-    b = Session(robot, plan)
+    spec = TrialSpec(robot="kairo", n_steps=6, method="map3d")
+    plan = spec.plan
+    t_cmd = command_time(plan, spec.dt, tc=0.3, step=3)
+    a = build_trial(spec).session
+    method = spec.stop_method()
+    run_a = run_stop(a, StopController(a.controller, method), TimeTrigger(t_cmd), timeout=t_cmd)
+    b = build_trial(spec).session
     b.advance_to(t_cmd - 0.5)
     snap = b.snapshot()
     for _ in range(40):  # wander off, then come back
         b.tick()
     b.restore(snap)
-    run_b = stop_run(b, StopController(b.controller, method), TimeTrigger(t_cmd), timeout=t_cmd)
+    run_b = run_stop(b, StopController(b.controller, method), TimeTrigger(t_cmd), timeout=t_cmd)
     assert run_a.metrics == run_b.metrics
 
 

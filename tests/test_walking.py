@@ -11,6 +11,7 @@ from hrpstop.pattern.gait import WalkParams, straight_walk
 from hrpstop.robots import loading
 from hrpstop.robots.registry import get_robot
 from hrpstop.runs.walk import run_plan, walk_params_for
+from hrpstop.viz.rerun_observer import RerunObserver
 
 
 @pytest.fixture(scope="module")
@@ -127,7 +128,12 @@ def test_recording_holds_the_trial_entities(kairo, tmp_path):
     from hrpstop.viz.recording import recorded_entities
 
     path = tmp_path / "walk.rrd"
-    run_plan(kairo, straight_walk(walk_params_for(kairo, 1)), duration=1.0, rrd_path=str(path))
+    run_plan(
+        kairo,
+        straight_walk(walk_params_for(kairo, 1)),
+        duration=1.0,
+        observers=[RerunObserver(str(path))],
+    )
     entities = recorded_entities(path)
     for name in (
         "world/zmp/measured",

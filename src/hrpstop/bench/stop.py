@@ -13,30 +13,24 @@ def run(quick: bool = False) -> dict[str, float]:
     """
     import numpy as np
 
-    from hrpstop.pattern.gait import straight_walk
-    from hrpstop.robots.registry import get_robot
-    from hrpstop.runs.stop_run import MAX_AFTER_END, Session, stop_run
+    from hrpstop.runs.spec import TrialSpec
+    from hrpstop.runs.stop_run import MAX_AFTER_END, run_stop
     from hrpstop.runs.sweep import SweepConfig, run_sweep
-    from hrpstop.runs.trial import prepare_method
-    from hrpstop.runs.walk import walk_params_for
-    from hrpstop.stopping.controller import StopController
+    from hrpstop.runs.trial import build_trial
     from hrpstop.stopping.injector import command_time
 
-    robot = get_robot("kairo")
-    walk = walk_params_for(robot, 8)
-    plan = straight_walk(walk)
-    session = Session(robot, plan)
-    method = prepare_method("map3d", session, walk)
+    trial = build_trial(TrialSpec(robot="kairo", n_steps=8, method="map3d"))
+    session, plan = trial.session, trial.plan
     session.advance_to(command_time(plan, session.dt, tc=0.3, step=4))
     snap = session.snapshot()
     times = []
     for _ in range(1 if quick else 3):
         session.restore(snap)
         t0 = time.perf_counter()
-        stopper = StopController(session.controller, method)
-        run_ = stop_run(
-            session, stopper, None, timeout=plan.end_time + MAX_AFTER_END, record_trace=False
-        )
+        run_ = run_stop(
+            session, trial.stopper(), None, timeout=plan.end_time + MAX_AFTER_END,
+            record_trace=False,
+        )  # fmt: skip
         times.append(time.perf_counter() - t0)
     sim_s = run_.metrics.duration
     ticks = tuple(range(0, 360, 60 if quick else 20))

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from hrpstop.pattern.ending import ENDING_KINDS
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``stop`` command."""
@@ -35,6 +37,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--list-methods", action="store_true", help="print the method names and exit")
     p.add_argument("--s1", type=float, default=None, help="requested foothold s1 [m]")
     p.add_argument("--map", default=None, help="criteria map file (default: built and cached)")
+    p.add_argument(
+        "--ending",
+        choices=ENDING_KINDS,
+        default=None,
+        help="stop ending after the modified step: 'close' (the trailing foot closes "
+        "alongside, default) or 'direct' (the ZMP goes straight to the feet midpoint); the "
+        "criteria map is built for it (a --map file must have been built for it)",
+    )
     p.add_argument("--robot", default=None, help="robot name (default: the default robot)")
     p.add_argument("--steps", type=int, default=8, help="full-length steps of the walk")
     p.add_argument(
@@ -53,9 +63,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from hrpstop.cli._common import emit_json
     from hrpstop.errors import ConfigError
-    from hrpstop.runs.trial import run_stop_trial
+    from hrpstop.runs.spec import StopTrigger, TrialSpec
+    from hrpstop.runs.trial import run_trial
     from hrpstop.stopping.methods import list_methods
 
     if args.list_methods:
@@ -79,20 +92,40 @@ def _run(args: argparse.Namespace) -> int:
         )
     elif args.tc is None and args.at is None:
         raise ConfigError("say when the stop comes: --tc T [--step n], --at S, or --obstacle-*")
-    result = run_stop_trial(
-        args.tc,
-        args.step,
-        args.method,
-        args.robot,
+    spec = TrialSpec(
+        robot=args.robot,
         n_steps=args.steps,
-        rrd_path=args.rrd,
-        frames_path=args.frames,
-        at=args.at,
-        obstacle=obstacle,
+        method=args.method,
+        trigger=StopTrigger(tc=args.tc, step=args.step, at=args.at, obstacle=obstacle),
         s1_request=args.s1,
-        map_path=args.map,
         disturbance=disturbance,
+        map_path=args.map,
+        ending=args.ending,
     )
+    observers = []
+    if args.rrd is not None:
+        from hrpstop.viz.rerun_observer import RerunObserver
+
+        observers.append(RerunObserver(args.rrd))
+    done = run_trial(spec, observers)
+    result = done.result.to_row()
+    result["rrd"] = args.rrd
+    if args.frames is not None:
+        from hrpstop.viz.filmstrip import render_filmstrip
+
+        marks = {}
+        if result.get("command_time") is not None:
+            marks[float(result["command_time"])] = "stop command"
+        trace = done.run.trace
+        render_filmstrip(
+            done.trial.session.sim.model,
+            np.asarray(trace.qpos),
+            np.asarray(trace.time),
+            args.frames,
+            marks=marks,
+            title=f"{done.trial.robot.name}, {args.method}: stop trial",
+        )
+        result["frames"] = args.frames
     if args.json:
         emit_json(result)
     else:

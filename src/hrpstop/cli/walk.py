@@ -32,9 +32,15 @@ def _run(args: argparse.Namespace) -> int:
     if args.steps < 1 or args.steps > 100:
         raise ConfigError(f"--steps={args.steps}; valid: 1..100")
     config = WalkingConfig(stabilizer=not args.no_stabilizer)
+    observers = []
+    if args.rrd is not None:
+        from hrpstop.viz.rerun_observer import RerunObserver
+
+        observers.append(RerunObserver(args.rrd))
     summary, trace = run_walk(
-        args.robot, args.steps, config=config, step_width=args.step_width, rrd_path=args.rrd
+        args.robot, args.steps, config=config, step_width=args.step_width, observers=observers
     )
+    summary["rrd"] = args.rrd
     if args.frames:
         from hrpstop.robots import loading
         from hrpstop.robots.registry import get_robot

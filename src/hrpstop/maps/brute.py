@@ -57,9 +57,7 @@ def brute_force_cell(
         step_index,
         s1,
         ts1,
-        ending=config.ending,  # type: ignore[arg-type]
-        double_support=config.stop_double_support,
-        closing_single_support=config.closing_single_support,
+        ending=config.ending,
     )
     gen = PatternGenerator(gains, plan.zmp_reference())
     gen.run(k_c)

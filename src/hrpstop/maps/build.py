@@ -216,8 +216,6 @@ class MapBuilder:
             self.walk.plan,
             self.walk.command_step,
             config.ending,
-            config.stop_double_support,
-            config.closing_single_support,
         )
         self.leads = np.array(config.lead_ticks)
         self.responses: LeadResponses = lead_responses(self.table, self.geometry, self.leads)

@@ -19,13 +19,13 @@ import numpy as np
 
 from hrpstop.constants import CONTROL_DT
 from hrpstop.errors import ConfigError, check_finite, check_positive
+from hrpstop.pattern.ending import StopEnding
 from hrpstop.pattern.gait import WalkParams
 from hrpstop.pattern.preview import PreviewParams
 
 __all__ = ["GridSpec", "MapConfig", "config_from_dict", "dumps_toml"]
 
 _TICK_TOL = 1e-9  # [s] a duration counts as a whole number of ticks within this
-_ENDINGS = ("close", "direct")
 
 
 def ticks_of(name: str, duration: float, dt: float) -> int:
@@ -127,9 +127,7 @@ class MapConfig:
     vl_x: float = 0.05  # [m] permissible ZMP error, travel direction (3-D map, Fig. 6)
     vl_y: float = 0.05  # [m] permissible ZMP error, transverse direction (Fig. 7)
     vl_2d: float = 0.10  # [m] permissible error of the previous method's 2-D map (Fig. 4)
-    ending: str = "close"  # stop ending after the modified step: "close" or "direct"
-    stop_double_support: float = 0.1  # [s] double supports of the stop sequence
-    closing_single_support: float = 0.8  # [s] single support of the closing step ("close")
+    ending: StopEnding = field(default_factory=StopEnding)  # what follows the modified step
     settle_time: float = 3.0  # [s] simulated after the stop reference reaches rest
     periodic_tol: float = 1e-6  # [m] liftoff state vs the previous cycle's, for "steady"
 
@@ -140,14 +138,14 @@ class MapConfig:
             raise ConfigError(f"walk must be WalkParams, got {type(self.walk)}")
         if not isinstance(self.grid, GridSpec):
             raise ConfigError(f"grid must be GridSpec, got {type(self.grid)}")
-        for name in ("vl_x", "vl_y", "vl_2d", "stop_double_support", "closing_single_support"):
+        if not isinstance(self.ending, StopEnding):
+            object.__setattr__(self, "ending", StopEnding.of(self.ending))  # e.g. "direct"
+        for name in ("vl_x", "vl_y", "vl_2d"):
             check_positive(name, getattr(self, name))
         check_positive("periodic_tol", self.periodic_tol)
         check_finite("settle_time", self.settle_time)
         if self.settle_time < 0:
             raise ConfigError(f"settle_time={self.settle_time} must be >= 0")
-        if self.ending not in _ENDINGS:
-            raise ConfigError(f"ending={self.ending!r}; valid: {_ENDINGS}")
         dt = self.controller.dt
         g, w = self.grid, self.walk
         if g.tc_max > w.single_support + _TICK_TOL:
@@ -169,8 +167,8 @@ class MapConfig:
             ("walk.single_support", w.single_support),
             ("walk.double_support", w.double_support),
             ("walk.initial_rest + walk.start_transfer", w.initial_rest + w.start_transfer),
-            ("stop_double_support", self.stop_double_support),
-            ("closing_single_support", self.closing_single_support),
+            ("ending.double_support", self.ending.double_support),
+            ("ending.closing_single_support", self.ending.closing_single_support),
             ("settle_time", self.settle_time),
         ):
             ticks_of(name, value, dt)
@@ -198,10 +196,7 @@ class MapConfig:
     @property
     def stop_ticks(self) -> int:
         """Ticks from the modified landing to the stop reference at rest."""
-        ds = ticks_of("stop_double_support", self.stop_double_support, self.dt)
-        if self.ending == "direct":
-            return ds
-        return 2 * ds + ticks_of("closing_single_support", self.closing_single_support, self.dt)
+        return ticks_of("ending duration", self.ending.duration, self.dt)
 
     @property
     def horizon_ticks(self) -> int:
@@ -260,7 +255,18 @@ class MapConfig:
         return cls.from_json(text) if p.suffix.lower() == ".json" else cls.from_toml(text)
 
 
-_SECTIONS = {"controller": PreviewParams, "walk": WalkParams, "grid": GridSpec}
+_SECTIONS = {
+    "controller": PreviewParams,
+    "walk": WalkParams,
+    "grid": GridSpec,
+    "ending": StopEnding,
+}
+# Map files written before the ending was one value kept it in three top-level keys.
+_FLAT_ENDING = {
+    "ending": "kind",
+    "stop_double_support": "double_support",
+    "closing_single_support": "closing_single_support",
+}
 
 
 def _coerce(kind: type, name: str, data: Any, skip: tuple[str, ...] = ()) -> dict[str, Any]:
@@ -292,6 +298,10 @@ def config_from_dict(data: dict[str, Any]) -> MapConfig:
     if not isinstance(data, dict):
         raise ConfigError(f"a map config must be a table, got {type(data).__name__}")
     top = dict(data)
+    if not isinstance(top.get("ending", {}), dict) or any(
+        k in top for k in ("stop_double_support", "closing_single_support")
+    ):
+        top["ending"] = {new: top.pop(old) for old, new in _FLAT_ENDING.items() if old in top}
     kwargs: dict[str, Any] = {}
     for name, kind in _SECTIONS.items():
         if name in top:

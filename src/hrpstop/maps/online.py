@@ -157,9 +157,7 @@ class OnlineCriteria:
                 f"{cfg.controller} vs the generator's {generator.gains.params}"
             )
         tc = command_phase(generator, plan, step_index)
-        geometry = StopGeometry.of(
-            plan, step_index, cfg.ending, cfg.stop_double_support, cfg.closing_single_support
-        )
+        geometry = StopGeometry.of(plan, step_index, cfg.ending)
         prep = self._prepared(geometry)
         support = plan.support_pose(step_index)
         c = generator.controller

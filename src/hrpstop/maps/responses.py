@@ -36,6 +36,7 @@ from functools import lru_cache
 import numpy as np
 
 from hrpstop.errors import ConfigError
+from hrpstop.pattern.ending import StopEnding
 from hrpstop.pattern.gait import FootstepPlan, WalkParams, straight_walk
 from hrpstop.pattern.preview import PreviewGains, PreviewParams, simulate_batch
 
@@ -175,22 +176,27 @@ class StopGeometry:
         cls,
         plan: FootstepPlan,
         step_index: int,
-        ending: str,
-        double_support: float,
-        closing_single_support: float,
+        ending: StopEnding,
     ) -> StopGeometry:
-        """The geometry of ``plan.with_stop(step_index, ...)`` for any s1 and T_s1."""
+        """The geometry of ``plan.with_stop(step_index, s1, ts1, ending)`` for any s1 and T_s1."""
+        double_support = ending.double_support
         support = plan.support_pose(step_index)
         step = plan.steps[step_index]
         _, lateral = support.relative(step.target)
-        if ending == "direct":
+        if ending.kind == "direct":
             return cls(0.5, 0.0, 0.5 * lateral, 0.0, 0.0, math.nan, double_support)
         psi = step.target.yaw - support.yaw
         # closing move: from the new foot to the feet midpoint, R(psi) [0, -l/2]
         c2f = 0.5 * lateral * math.sin(psi)
         c2l = -0.5 * lateral * math.cos(psi)
         return cls(
-            1.0, 0.0, lateral, c2f, c2l, double_support + closing_single_support, double_support
+            1.0,
+            0.0,
+            lateral,
+            c2f,
+            c2l,
+            double_support + ending.closing_single_support,
+            double_support,
         )
 
 

@@ -20,6 +20,7 @@ from typing import Literal
 import numpy as np
 
 from hrpstop.errors import ConfigError, PlanError, check_finite, check_positive
+from hrpstop.pattern.ending import StopEnding
 from hrpstop.pattern.reference import ZmpReference
 
 __all__ = [
@@ -28,7 +29,6 @@ __all__ = [
     "FootstepPlan",
     "Phase",
     "Step",
-    "StopEnding",
     "WalkParams",
     "other_foot",
     "straight_walk",
@@ -36,8 +36,6 @@ __all__ = [
 
 Foot = Literal["left", "right"]
 FOOT_SIDES: tuple[Foot, Foot] = ("left", "right")
-StopEnding = Literal["close", "direct"]
-_STOP_ENDINGS = ("close", "direct")
 
 
 def other_foot(foot: Foot) -> Foot:
@@ -265,9 +263,7 @@ class FootstepPlan:
         step_index: int,
         s1: float,
         ts1: float,
-        ending: StopEnding = "close",
-        double_support: float = 0.1,
-        closing_single_support: float = 0.8,
+        ending: StopEnding | str | None = None,
     ) -> FootstepPlan:
         """The paper's stop: step ``step_index`` lands at ``s1`` [m] at phase time ``ts1`` [s].
 
@@ -278,20 +274,14 @@ class FootstepPlan:
             step_index: The step in single support when the command came.
             s1: Modified step length from the support foot [m].
             ts1: Modified landing time on that step's phase clock [s].
-            ending: ``"close"`` (default): the ZMP transfers to the new foot in
-                ``double_support``; the trailing foot then closes alongside it in
-                ``closing_single_support``; the ZMP moves in ``double_support`` to the
-                feet midpoint. ``"direct"``: the ZMP goes from the support foot straight
-                to the feet midpoint in ``double_support`` after landing.
-            double_support: Double-support duration of the ending [s].
-            closing_single_support: Single-support duration of the closing step [s].
+            ending: What follows the modified step
+                (:class:`~hrpstop.pattern.ending.StopEnding`, or its kind name;
+                default: ``close`` with 0.1 s double supports and a 0.8 s closing step).
         """
-        if ending not in _STOP_ENDINGS:
-            raise ConfigError(f"ending={ending!r}; valid: {_STOP_ENDINGS}")
+        ending = StopEnding.of(ending)
+        double_support = ending.double_support
         check_finite("s1", s1)
         check_finite("ts1", ts1)
-        check_positive("double_support", double_support)
-        check_positive("closing_single_support", closing_single_support)
         if not 0 <= step_index < len(self.steps):
             raise PlanError(f"step index {step_index} is outside 0..{len(self.steps) - 1}")
         step = self.steps[step_index]
@@ -300,7 +290,7 @@ class FootstepPlan:
         target = support.offset(s1, lateral, step.target.yaw - support.yaw)
         landing = step.liftoff_time + ts1
         modified = Step(step.foot, target, step.liftoff_time, landing)
-        if ending == "direct":
+        if ending.kind == "direct":
             new = dataclasses.replace(
                 self, steps=(*self.steps[:step_index], modified), final_transfer=double_support
             )
@@ -310,7 +300,7 @@ class FootstepPlan:
             other_foot(step.foot),
             closing_target,
             landing + double_support,
-            landing + double_support + closing_single_support,
+            landing + double_support + ending.closing_single_support,
         )
         return dataclasses.replace(
             self,

@@ -1,10 +1,9 @@
 """Stop trials in MuJoCo with their per-tick traces, for the figures of Figs. 12-14.
 
-:func:`hrpstop.runs.trial.run_stop_trial` reports a trial's summary; the
-figures also need its trace (measured ZMP, CoM, support polygons, joint
-positions). :func:`stop_trial_with_trace` composes the same public pieces of
-:mod:`hrpstop.stopping` (session, method, stop controller, time trigger, stop
-run) and keeps the :class:`~hrpstop.runs.stop_run.StopRun`;
+:func:`stop_trial_with_trace` runs a trial with the one builder
+(:func:`hrpstop.runs.trial.run_trial`) and keeps the figures' inputs: the
+report, the :class:`~hrpstop.runs.stop_run.StopRun` (its per-tick trace), the
+plan and the simulated model;
 :func:`sole_paths` turns the recorded joint positions into the measured paths of
 both soles.
 """
@@ -24,7 +23,7 @@ class TracedTrial:
     """One stop trial: its report, the run (outcome, metrics, trace), and the setup.
 
     Attributes:
-        result: The :meth:`hrpstop.runs.trial.TrialResult.to_dict` report.
+        result: The :meth:`hrpstop.runs.result.TrialResult.to_row` report.
         run: The :class:`hrpstop.runs.stop_run.StopRun` (``run.trace`` per tick).
         plan: The footstep plan walked before the command.
         model: The MuJoCo model that was simulated.
@@ -54,23 +53,18 @@ def stop_trial_with_trace(
         robot_name: Robot (default: the default robot).
         n_steps: Full-length steps of the interrupted walk.
     """
-    from hrpstop.pattern.gait import straight_walk
-    from hrpstop.robots.registry import get_robot
-    from hrpstop.runs.stop_run import MAX_AFTER_END, Session, stop_run
-    from hrpstop.runs.trial import prepare_method, result_of
-    from hrpstop.runs.walk import walk_params_for
-    from hrpstop.stopping.controller import StopController
-    from hrpstop.stopping.injector import TimeTrigger, command_time
+    from hrpstop.runs.spec import StopTrigger, TrialSpec
+    from hrpstop.runs.trial import run_trial
 
-    robot = get_robot(robot_name)
-    walk = walk_params_for(robot, n_steps)
-    plan = straight_walk(walk)
-    session = Session(robot, plan)
-    t_cmd = command_time(plan, session.dt, tc=tc, step=step)
-    stopper = StopController(session.controller, prepare_method(method, session, walk))
-    run = stop_run(session, stopper, TimeTrigger(t_cmd), timeout=t_cmd + session.dt + MAX_AFTER_END)
-    result = result_of(robot.name, method, run).to_dict()
-    return TracedTrial(result, run, plan, session.sim.model, session.controller.com_height)
+    spec = TrialSpec(
+        robot=robot_name, n_steps=n_steps, method=method, trigger=StopTrigger(tc=tc, step=step)
+    )
+    done = run_trial(spec)
+    session = done.trial.session
+    return TracedTrial(
+        done.result.to_row(), done.run, done.trial.plan, session.sim.model,
+        session.controller.com_height,
+    )  # fmt: skip
 
 
 def sole_paths(model: Any, qpos: np.ndarray) -> np.ndarray:

@@ -159,9 +159,9 @@ def mcnemar_exact(b: int, c: int) -> float:
 
 
 def _single_support(cfg: Any) -> float:
-    from hrpstop.robustness.montecarlo import _walk
+    from hrpstop.robustness.config import trial_spec
 
-    return float(_walk(cfg.robot, cfg.n_steps)[1].single_support)
+    return float(trial_spec(cfg).walk.single_support)
 
 
 def _paired(

@@ -1,48 +1,45 @@
-"""Closed-loop stop runs in MuJoCo: a session that can be snapshotted, and the stop run.
+"""The stop run: tick until the trigger fires, command the stop, go on until the robot rests.
 
-The closed loop itself is :class:`hrpstop.runs.session.Session` (re-exported here):
-the robot's walking controller and simulator ticking together, on any scene
-model (e.g. one with an obstacle), with snapshots so a sweep walks once and
-starts every trial from the command tick.
-
-:func:`stop_run` runs one stop: it ticks until the trigger fires, commands the
-stop, and goes on until the robot rests (the ZMP reference at its rest point and
-the measured CoM slower than :data:`REST_SPEED` for :data:`REST_HOLD`), falls, or
-times out; :class:`StopMetrics` is what it measured.
+:class:`StopCommander` is the :class:`~hrpstop.runs.loop.Observer` that does it
+on the one closed loop: it commands the stop when its trigger fires (at once
+without a trigger), starts the disturbance's push clock at the command, and ends
+the run when the robot rests (the ZMP reference at its rest point and the
+measured CoM slower than :data:`REST_SPEED` for :data:`REST_HOLD`), or after
+:data:`MAX_AFTER_END`, or when no command came by ``timeout``.
+:func:`run_stop` puts it on a loop with a trace and a fall judge;
+:class:`StopMetrics` is what it measured.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from hrpstop.control.walking import TickOutput
 from hrpstop.robots.measurement import Measurement
-from hrpstop.runs.session import Session, SessionSnapshot
-from hrpstop.runs.walk import Trace
+from hrpstop.runs.loop import FallJudge, Loop, Observer
+from hrpstop.runs.session import Session
+from hrpstop.runs.trace import Trace, TraceObserver
 from hrpstop.stopping.controller import StopController, StopOutcome
 
 __all__ = [
     "MAX_AFTER_END",
     "REST_HOLD",
     "REST_SPEED",
-    "Session",
-    "SessionSnapshot",
+    "StopCommander",
     "StopMetrics",
     "StopRun",
-    "stop_run",
+    "run_stop",
 ]
 
 REST_SPEED = 0.01  # [m/s] measured CoM speed (horizontal) below which the robot is at rest
 REST_HOLD = 0.2  # [s] it must stay below that this long after the reference came to rest
 MAX_AFTER_END = 2.0  # [s] longest run after the reference came to rest
 
-Trigger = Callable[["Session", TickOutput, Measurement], bool]
-Hook = Callable[["Session", TickOutput, Measurement], str | None]
+Trigger = Callable[[Session, TickOutput, Measurement], bool]
 
 
 @dataclass(frozen=True)
@@ -91,32 +88,78 @@ class StopRun:
     events: list[tuple[float, str]] = field(default_factory=list)
 
 
-def _log_stop(recorder: Any, out: StopOutcome) -> None:
-    import rerun as rr
+class StopCommander(Observer):
+    """Commands the stop when ``trigger`` fires (None: before the first tick) and ends the run.
 
-    rec = recorder.rec
-    rec.set_time("sim_time", duration=out.time)
-    rec.log("stop/command", rr.TextLog(out.event_text()))
-    if out.s1 is not None and out.ts1 is not None:
-        rec.log("stop/s1", rr.Scalars(out.s1))
-        rec.log("stop/ts1", rr.Scalars(out.ts1))
-    if out.landing is not None:
-        rec.log(
-            "world/stop/landing",
-            rr.Points3D(
-                [[out.landing.x, out.landing.y, 0.003]], colors=[[200, 0, 200]], radii=0.02
-            ),
-        )
+    Args:
+        stopper: The stop controller of the session's walking controller.
+        trigger: Fires the command (checked after every tick).
+        timeout: Latest plan-clock time [s] to wait for the trigger.
+        s1_request: Wished foothold of the command [m].
+    """
+
+    def __init__(
+        self,
+        stopper: StopController,
+        trigger: Trigger | None,
+        timeout: float,
+        s1_request: float | None = None,
+    ) -> None:
+        self.stopper, self.trigger, self.timeout = stopper, trigger, timeout
+        self.s1_request = s1_request
+        self.outcome: StopOutcome | None = None
+        self.com_at_command: np.ndarray | None = None
+        self._rest_end = math.inf
+        self._quiet_since: float | None = None
+        self._prev_com: np.ndarray | None = None
+
+    def _command(self, loop: Loop) -> None:
+        session = loop.session
+        self.outcome = outcome = self.stopper.command(self.s1_request)
+        if session.disturbance is not None:
+            session.disturbance.reference_time = session.time  # the push counts from here
+        assert session.last_meas is not None
+        self.com_at_command = session.last_meas.com_in_world.copy()
+        self._rest_end = session.controller.generator.reference.end_time
+        loop.event(outcome.time, outcome.event_text())
+        loop.command(outcome)
+
+    def on_start(self, loop: Loop) -> None:
+        """Command at once when there is no trigger."""
+        if self.trigger is None:
+            self._command(loop)
+
+    def on_tick(self, loop: Loop, out: TickOutput, meas: Measurement) -> None:
+        """Fire the trigger, or watch for rest."""
+        if self.outcome is None:
+            if self.trigger is not None and self.trigger(loop.session, out, meas):
+                self._command(loop)
+                self._prev_com = meas.com_in_world[:2].copy()
+            elif out.time >= self.timeout:
+                loop.end("timeout")
+            return
+        com = meas.com_in_world[:2]
+        prev = self._prev_com
+        speed = math.inf if prev is None else float(np.linalg.norm(com - prev)) / loop.session.dt
+        self._prev_com = com.copy()
+        if out.time >= self._rest_end - 1e-9 and speed < REST_SPEED:
+            self._quiet_since = out.time if self._quiet_since is None else self._quiet_since
+            if out.time - self._quiet_since >= REST_HOLD - 1e-9:
+                loop.end("rest")
+                return
+        else:
+            self._quiet_since = None
+        if out.time >= self._rest_end + MAX_AFTER_END:
+            loop.end("timeout")
 
 
-def stop_run(
+def run_stop(
     session: Session,
     stopper: StopController,
     trigger: Trigger | None,
     *,
     timeout: float,
-    recorder: Any = None,
-    hooks: tuple[Hook, ...] = (),
+    observers: Sequence[Observer] = (),
     s1_request: float | None = None,
     record_trace: bool = True,
 ) -> StopRun:
@@ -127,84 +170,27 @@ def stop_run(
         stopper: The stop controller of the session's walking controller.
         trigger: Fires the command (checked after every tick); None commands at once.
         timeout: Latest plan-clock time [s] to wait for the trigger.
-        recorder: A :class:`hrpstop.viz.recording.TrialRecorder`, or None.
-        hooks: Called after every tick; a string they return is logged as an event.
+        observers: More observers (a recorder, hooks), called after the trace and
+            before the fall judge and the commander.
         s1_request: Wished foothold of the command [m].
         record_trace: Keep the per-tick trace of the whole run (metrics need the
             ticks after the command only, which are always kept).
     """
-    trace = Trace()
-    events: list[tuple[float, str]] = []
-    outcome: StopOutcome | None = None
-    k_cmd = 0
-    com_cmd = None
-    rest_end = math.inf
-    quiet_since = None
-    prev_com = None
-    fell, reason, fall_time = False, None, None
-
-    def event(t: float, text: str) -> None:
-        events.append((t, text))
-        if recorder is not None:
-            recorder.event(t, text)
-
-    def command() -> None:
-        nonlocal outcome, k_cmd, com_cmd, rest_end
-        outcome = stopper.command(s1_request)
-        k_cmd = len(trace.time)
-        assert session.last_meas is not None
-        com_cmd = session.last_meas.com_in_world.copy()
-        rest_end = session.controller.generator.reference.end_time
-        event(outcome.time, outcome.event_text())
-        if recorder is not None:
-            _log_stop(recorder, outcome)
-
-    if trigger is None:
-        command()
-    while True:
-        out, meas = session.tick()
-        if record_trace or outcome is not None:
-            trace.add(out, meas, session.sim.data.qpos)
-        if recorder is not None:
-            recorder.log_tick(
-                out.time,
-                session.sim.data,
-                meas.zmp_in_world,
-                out.pattern.zmp_ref_in_world,
-                out.pattern.zmp_in_world,
-                meas.com_in_world,
-                out.com_target_in_world,
-                meas.support_polygon_in_world,
-                trace.feet_targets[-1] if trace.feet_targets else np.zeros((2, 4)),
-            )
-        for hook in hooks:
-            text = hook(session, out, meas)
-            if text:
-                event(out.time, text)
-        if meas.fell:
-            fell, reason, fall_time = True, meas.fall_reason, out.time
-            event(out.time, f"fall: {reason}")
-            break
-        if outcome is None:
-            if trigger is not None and trigger(session, out, meas):
-                command()
-                prev_com = meas.com_in_world[:2].copy()
-            elif out.time >= timeout:
-                break
-            continue
-        com = meas.com_in_world[:2]
-        speed = math.inf if prev_com is None else float(np.linalg.norm(com - prev_com)) / session.dt
-        prev_com = com.copy()
-        if out.time >= rest_end - 1e-9 and speed < REST_SPEED:
-            quiet_since = out.time if quiet_since is None else quiet_since
-            if out.time - quiet_since >= REST_HOLD - 1e-9:
-                break
-        else:
-            quiet_since = None
-        if out.time >= rest_end + MAX_AFTER_END:
-            break
-    metrics = _metrics(session, trace, outcome, k_cmd, com_cmd, fell, reason, fall_time)
-    return StopRun(outcome, metrics, trace, events)
+    tracer = TraceObserver(record=record_trace)
+    judge = FallJudge()
+    commander = StopCommander(stopper, trigger, timeout, s1_request)
+    loop = Loop(session, [tracer, *observers, judge, commander]).run()
+    metrics = _metrics(
+        session,
+        tracer.trace,
+        commander.outcome,
+        tracer.command_index or 0,
+        commander.com_at_command,
+        judge.fell,
+        judge.reason,
+        judge.time,
+    )
+    return StopRun(commander.outcome, metrics, tracer.trace, list(loop.events))
 
 
 def _metrics(

@@ -24,6 +24,7 @@ Carlo of :mod:`hrpstop.robustness`.)
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -39,13 +40,11 @@ import numpy as np
 
 from hrpstop.atomic import atomic_path, atomic_write_text
 from hrpstop.errors import ConfigError
-from hrpstop.pattern.gait import straight_walk
-from hrpstop.robots.registry import get_robot
-from hrpstop.runs.stop_run import MAX_AFTER_END, Session, stop_run
-from hrpstop.runs.trial import prepare_method
-from hrpstop.runs.walk import walk_params_for
+from hrpstop.runs.result import TrialResult
+from hrpstop.runs.spec import TrialSpec
+from hrpstop.runs.stop_run import MAX_AFTER_END, run_stop
+from hrpstop.runs.trial import build_trial
 from hrpstop.sim.disturbances import Disturbance
-from hrpstop.stopping.controller import StopController
 from hrpstop.stopping.methods import list_methods
 
 __all__ = ["ALL_METHODS", "SweepConfig", "command_grid", "run_sweep", "summarize", "write_outputs"]
@@ -94,6 +93,7 @@ class SweepConfig:
         map_path: Criteria map file (default: the disk cache).
         disturbance: The same disturbance in every trial (push timed from each
             trial's command), or None.
+        ending: The stop ending (None: the map's, else ``close``).
     """
 
     methods: tuple[str, ...] = ALL_METHODS
@@ -106,6 +106,18 @@ class SweepConfig:
     chunk: int = 6
     map_path: str | None = None
     disturbance: Disturbance | None = None
+    ending: str | None = None
+
+    def spec(self, method: str | None) -> TrialSpec:
+        """The trial each command tick runs with ``method`` (None: the walk to the commands)."""
+        return TrialSpec(
+            robot=self.robot,
+            n_steps=self.n_steps,
+            method=method,
+            disturbance=self.disturbance,
+            map_path=self.map_path,
+            ending=self.ending,
+        )
 
     def __post_init__(self) -> None:
         known = list_methods()
@@ -136,69 +148,28 @@ _WORKER: dict[str, Any] = {}
 
 
 def _init_worker(cfg: SweepConfig) -> None:
-    robot = get_robot(cfg.robot)
-    walk = walk_params_for(robot, cfg.n_steps)
-    plan = straight_walk(walk)
-    # No push while walking to the commands: each trial starts its own push clock.
-    session = Session(robot, plan, disturbance=cfg.disturbance, push_reference_time=math.inf)
-    t0, _ = command_grid(plan, cfg.first_step, session.dt)
-    session.advance_to(t0)
-    methods = {m: prepare_method(m, session, walk, cfg.map_path) for m in cfg.methods}
-    _WORKER.update(
-        cfg=cfg, robot=robot, plan=plan, session=session, t0=t0, start=session.snapshot(),
-        methods=methods,
-    )  # fmt: skip
-
-
-def _start_push_clock(session: Session) -> None:
-    """Time the disturbance's push from this tick (the command)."""
-    if session.disturbance is not None:
-        session.disturbance.reference_time = session.time
+    # A stop trial's session: no push while walking to the commands (each trial's
+    # command starts its push clock).
+    trial = build_trial(cfg.spec(cfg.methods[0]))
+    t0, _ = command_grid(trial.plan, cfg.first_step, trial.session.dt)
+    trial.session.advance_to(t0)
+    methods = {m: cfg.spec(m).stop_method() for m in cfg.methods}
+    _WORKER.update(cfg=cfg, trial=trial, t0=t0, start=trial.session.snapshot(), methods=methods)
 
 
 def _row(
-    method: str,
-    t_cycle: float,
-    result: Any,
-    shared: str | None,
-    wall: float,
-    pushed: float | None = None,
-) -> dict:
-    m = result.metrics
-    o = result.outcome
-    choice = o.choice
-    finite = choice is not None and math.isfinite(choice.s1)
-    return {
-        "method": method,
-        "t_cycle": round(t_cycle, 9),
-        "step": o.step_index,
-        "tc": None if o.tc is None else round(o.tc, 9),
-        "phase": o.phase,
-        "s1": o.s1,
-        "ts1": o.ts1,
-        "rule": o.rule,
-        "landing_soon": o.landing_soon,
-        "speed_ratio": o.speed_ratio,
-        "method_s1": choice.s1 if finite else None,
-        "method_ts1": choice.ts1 if finite else None,
-        "fell": m.fell,
-        "fall_reason": m.fall_reason,
-        "com_travel_after_command": m.com_travel_after_command,
-        "time_to_rest": m.time_to_rest,
-        "max_zmp_error": m.max_zmp_error,
-        "min_support_margin": m.min_support_margin,
-        "at_rest": m.at_rest,
-        "steps_after_command": m.steps_after_command,
-        "shared_with": shared,
-        "push_applied": pushed,
-        "trial_wall_s": wall,
-    }
+    result: TrialResult, t_cycle: float, shared: str | None, wall: float
+) -> dict[str, Any]:
+    row = result.to_row()
+    row.update(t_cycle=round(t_cycle, 9), shared_with=shared, trial_wall_s=wall)
+    return {c: row[c] for c in COLUMNS}
 
 
 def _run_ticks(ticks: list[int]) -> tuple[list[dict], int]:
     """Run every method at each command tick (from the cycle start); rows and trials simulated."""
     w = _WORKER
-    cfg, session = w["cfg"], w["session"]
+    cfg, trial = w["cfg"], w["trial"]
+    session = trial.session
     session.restore(w["start"])
     rows: list[dict] = []
     simulated = 0
@@ -206,32 +177,31 @@ def _run_ticks(ticks: list[int]) -> tuple[list[dict], int]:
         session.advance_to(w["t0"] + k * session.dt)
         snap = session.snapshot()
         done: dict[Any, tuple[str, Any]] = {}
-        done_push: dict[Any, float | None] = {}
         for name in cfg.methods:
+            method = w["methods"][name]
             session.restore(snap)
             wall = time.perf_counter()
-            stopper = StopController(session.controller, w["methods"][name])
-            first = stopper.command()
+            first = trial.stopper(method).command()
             key = (first.plan, first.rule == "stop_in_place")
             if key in done:
                 owner, result = done[key]
                 # The same plan from the same state: the identical trial. Keep this
                 # method's own decision fields, share the measured ones.
-                result = type(result)(first, result.metrics, result.trace, result.events)
-                rows.append(_row(name, k * session.dt, result, owner, 0.0, done_push[key]))
+                shared = dataclasses.replace(
+                    TrialResult.of(trial.robot.name, name, first, result.metrics),
+                    push_applied=result.push_applied,
+                    disturbance=result.disturbance,
+                    ending=method.ending.kind,
+                )
+                rows.append(_row(shared, k * session.dt, owner, 0.0))
                 continue
             session.restore(snap)
-            _start_push_clock(session)
-            stopper = StopController(session.controller, w["methods"][name])
             end = session.controller.plan.end_time + MAX_AFTER_END + 5.0
-            result = stop_run(session, stopper, None, timeout=end, record_trace=False)
+            run = run_stop(session, trial.stopper(method), None, timeout=end, record_trace=False)
             simulated += 1
+            result = trial.result(run, method)
             done[key] = (name, result)
-            pushed = None if session.disturbance is None else float(session.disturbance.pushed)
-            done_push[key] = pushed
-            rows.append(
-                _row(name, k * session.dt, result, None, time.perf_counter() - wall, pushed)
-            )
+            rows.append(_row(result, k * session.dt, None, time.perf_counter() - wall))
         session.restore(snap)
     return rows, simulated
 
@@ -241,13 +211,11 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
     """Run the sweep; return ``{"rows", "summary"}`` (rows sorted by method, command time)."""
     from tqdm import tqdm
 
-    robot = get_robot(cfg.robot)
-    walk = walk_params_for(robot, cfg.n_steps)
-    plan = straight_walk(walk)
-    probe = Session(robot, plan, settle=0.0)
+    base = cfg.spec(None)
+    robot = base.robot_description
     for m in cfg.methods:  # build and cache the criteria map once, before the workers start
-        prepare_method(m, probe, walk, cfg.map_path)
-    _, n = command_grid(plan, cfg.first_step, probe.dt)
+        cfg.spec(m).stop_method()
+    _, n = command_grid(base.plan, cfg.first_step, base.dt)
     ticks = list(cfg.ticks) if cfg.ticks is not None else list(range(0, n, cfg.stride))
     bad = [k for k in ticks if not 0 <= k < n]
     if bad:
@@ -280,7 +248,7 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
         simulated_trials_per_s=simulated / wall,
         workers=cfg.workers,
         cycle_ticks=n,
-        dt=probe.dt,
+        dt=base.dt,
         robot=robot.name,
         cpu_count=os.cpu_count(),
         disturbance=None if cfg.disturbance is None else cfg.disturbance.to_dict(),

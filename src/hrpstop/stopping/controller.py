@@ -152,8 +152,7 @@ class StopController:
         )
 
     def _with_stop(self, plan: FootstepPlan, i: int, s1: float, ts1: float) -> FootstepPlan:
-        m = self.method
-        return plan.with_stop(i, s1, ts1, m.ending, m.stop_double_support, m.closing_single_support)
+        return plan.with_stop(i, s1, ts1, self.method.ending)
 
     def _single(self, t: float, i: int, tc: float, s1_request: float | None) -> StopOutcome:
         c = self.controller
@@ -214,7 +213,7 @@ class StopController:
         now = c.generator.window()[0].copy()  # the reference at this tick [m]
         gap = float(np.linalg.norm(feet["left"].xy - feet["right"].xy))
         # Move at the nominal double-support ZMP speed (one foot to the other in DS).
-        ds = self.method.stop_double_support
+        ds = self.method.ending.double_support
         duration = max(c.dt, ds * float(np.linalg.norm(rest - now)) / max(gap, 1e-6))
         c.replace_plan(new)
         c.generator.replace_reference(

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from hrpstop.errors import ConfigError
+from hrpstop.pattern.ending import StopEnding
 from hrpstop.pattern.gait import WalkParams
 
 __all__ = [
@@ -49,12 +50,16 @@ class MethodContext:
             (:class:`hrpstop.pattern.preview.PreviewParams`).
         map_path: Use this criteria-map file instead of the on-disk cache.
         cache_dir: Folder of the map cache (default: the hrpstop cache).
+        ending: The stop ending to run and to build criteria for (None: a map
+            file's own ending, else the default ``close``). A map file built for
+            another ending is refused.
     """
 
     walk: WalkParams
     controller_params: Any
     map_path: str | None = None
     cache_dir: str | None = None
+    ending: StopEnding | None = None
 
 
 @dataclass(frozen=True)
@@ -94,13 +99,11 @@ class StopMethod(ABC):
     """
 
     name: ClassVar[str] = ""
-    #: Stop ending the chosen step is followed by (what the criteria assume).
-    ending: ClassVar[str] = "close"
-    stop_double_support: float = 0.1  # [s]
-    closing_single_support: float = 0.8  # [s]
 
     def __init__(self, context: MethodContext) -> None:
         self.context = context
+        #: The ending the chosen step is followed by: what the criteria assumed.
+        self.ending = StopEnding.of(context.ending)
 
     @abstractmethod
     def choose(

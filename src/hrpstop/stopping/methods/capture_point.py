@@ -22,11 +22,10 @@ from typing import Any
 
 import numpy as np
 
+from hrpstop.maps.config import GridSpec
 from hrpstop.stopping.methods import StepChoice, StopMethod, original_step, register_method
 
-S1_LIMITS = (-0.2, 0.3)  # [m] the same step-length limits as the criteria maps
 MIN_SWING = 0.05  # [s] shortest time from the command to a landing
-HORIZON = 1.6  # [s] latest landing after the command (the preview horizon)
 
 
 @register_method("capture-point")
@@ -50,11 +49,16 @@ class CapturePointMethod(StopMethod):
         _, lateral = support.relative(step.target)
         dt = gen.dt
         k0 = max(1, math.ceil(MIN_SWING / dt - 1e-9))
-        for k in range(k0, round(HORIZON / dt) + 1):
+        # The same step-length limits as the criteria maps; the latest landing is the
+        # preview horizon after the command.
+        grid = GridSpec()
+        horizon = gen.gains.params.preview_time
+        for k in range(k0, round(horizon / dt) + 1):
             ts1 = tc + k * dt
             grow = math.exp(omega * k * dt)
-            s1 = float(np.clip(xi[0] * grow, *S1_LIMITS))
-            if controller.replan_speed_ratio(plan.with_stop(step_index, s1, ts1)) <= 1.0:
+            s1 = float(np.clip(xi[0] * grow, grid.s1_min, grid.s1_max))
+            stop = plan.with_stop(step_index, s1, ts1, self.ending)
+            if controller.replan_speed_ratio(stop) <= 1.0:
                 return StepChoice(
                     s1=s1,
                     ts1=float(ts1),

@@ -14,7 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from hrpstop.errors import ConfigError
 from hrpstop.maps.config import MapConfig
+from hrpstop.pattern.ending import StopEnding
 from hrpstop.stopping.methods import MethodContext, StepChoice, StopMethod, register_method
 
 MIN_LEAD = 0.1  # [s] earliest landing after the command a decision may ask for (the
@@ -69,8 +71,12 @@ def decide_reachable(
 
 
 def map_config(context: MethodContext) -> MapConfig:
-    """The map parameters of ``context`` (the paper's V_L, grid and ending)."""
-    return MapConfig(controller=context.controller_params, walk=context.walk)
+    """The map parameters of ``context`` (the paper's V_L and grid; the context's ending)."""
+    return MapConfig(
+        controller=context.controller_params,
+        walk=context.walk,
+        ending=StopEnding.of(context.ending),
+    )
 
 
 def load_context_map(context: MethodContext):
@@ -80,6 +86,12 @@ def load_context_map(context: MethodContext):
 
     if context.map_path is not None:
         cmap = load_map(context.map_path, controller=context.controller_params, walk=context.walk)
+        if context.ending is not None and cmap.config.ending != context.ending:
+            raise ConfigError(
+                f"the map {context.map_path} was built for the ending {cmap.config.ending}, "
+                f"the trial asks for {context.ending}; build a map for that ending "
+                "(hrpstop map build --ending ...) or leave the ending to the map"
+            )
         return cmap, context.map_path
     cmap, path, _ = cached_map(map_config(context), context.cache_dir)
     return cmap, str(path)
@@ -92,9 +104,7 @@ class Map3dMethod(StopMethod):
     def __init__(self, context: MethodContext) -> None:
         super().__init__(context)
         self.map, self.map_path = load_context_map(context)
-        cfg = self.map.config
-        self.stop_double_support = cfg.stop_double_support
-        self.closing_single_support = cfg.closing_single_support
+        self.ending = self.map.config.ending  # what its criteria assumed
 
     def choose(
         self, controller: Any, step_index: int, s1_request: float | None = None
@@ -104,4 +114,9 @@ class Map3dMethod(StopMethod):
 
     def describe(self) -> dict[str, Any]:
         """The map file and its limit time t_f."""
-        return {"method": self.name, "map": self.map_path, "t_f": self.map.t_f}
+        return {
+            "method": self.name,
+            "map": self.map_path,
+            "t_f": self.map.t_f,
+            "ending": self.ending.kind,
+        }

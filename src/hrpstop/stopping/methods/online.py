@@ -23,9 +23,7 @@ class OnlineMethod(StopMethod):
 
         super().__init__(context)
         self.criteria = OnlineCriteria(map_config(context))
-        cfg = self.criteria.config
-        self.stop_double_support = cfg.stop_double_support
-        self.closing_single_support = cfg.closing_single_support
+        self.ending = self.criteria.config.ending
 
     def choose(
         self, controller: Any, step_index: int, s1_request: float | None = None
