@@ -8,9 +8,6 @@ methods (``map3d``: this paper; ``map2d``: the previous method, constant timing;
 baseline) on falls, step length after the command, CoM travel and the least
 measured-ZMP margin, against the command time.
 
-If this checkout has no ``hrpstop sweep`` yet, the result is written as
-*pending* (no figure, no numbers): nothing is estimated in its place.
-
     python experiments/method_comparison.py --out out/experiments [--quick]
 
 ``--quick`` sweeps every 30th command tick (12 command times) instead of all 360;
@@ -47,14 +44,6 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
-def sweep_available() -> bool:
-    """Whether this checkout's CLI has the ``sweep`` command."""
-    from hrpstop.cli import build_parser
-
-    parser = build_parser()
-    sub = next(a for a in parser._actions if a.dest == "command")
-    return "sweep" in sub.choices
-
 
 def sweep_command(out: Path, quick: bool) -> list[str]:
     """The sweep's command line."""
@@ -84,7 +73,6 @@ def load_rows(folder: Path) -> list[dict]:
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     from hrpstop.reproduction.results import (
-        ExperimentResult,
         data_dir,
         script_command,
         write_result,
@@ -92,30 +80,17 @@ def main(argv: list[str] | None = None) -> int:
 
     t0 = time.perf_counter()
     command = script_command(SCRIPT, args.out, args.quick)
-    if args.source is None and not sweep_available():
-        result = ExperimentResult(
-            name=NAME,
-            reproduces="methods (sweep)",
-            title="map3d / map2d / online / finish-step over every command time of a cycle",
-            command=command,
-            quick=args.quick,
-            status="pending",
-            reason=f"`{SWEEP_COMMAND}` is not in this checkout yet; no numbers are estimated "
-            "in its place",
-            seconds=time.perf_counter() - t0,
-        )
+    if args.source is None:
+        folder = data_dir(args.out) / "sweep"
+        run_sweep(folder, args.quick)
+        sweep_cmd = " ".join(sweep_command(folder, args.quick))
+        how = f"it runs {sweep_cmd}"
     else:
-        if args.source is None:
-            folder = data_dir(args.out) / "sweep"
-            run_sweep(folder, args.quick)
-            sweep_cmd = " ".join(sweep_command(folder, args.quick))
-            how = f"it runs {sweep_cmd}"
-        else:
-            folder = Path(args.source)
-            sweep_cmd = SWEEP_COMMAND.replace("DIR", str(folder))
-            how = f"it read the output of {sweep_cmd}, run before"
-            command += f" --from {folder}"
-        result = compare(load_rows(folder), args, command, how, t0)
+        folder = Path(args.source)
+        sweep_cmd = SWEEP_COMMAND.replace("DIR", str(folder))
+        how = f"it read the output of {sweep_cmd}, run before"
+        command += f" --from {folder}"
+    result = compare(load_rows(folder), args, command, how, t0)
     print(f"wrote {write_result(result, args.out)} ({result.status})")
     return 0
 

@@ -40,13 +40,10 @@ def _load_script(name: str):
 def test_each_script_writes_png_and_json(quick_run, spec):
     out, results, _ = quick_run
     result = results[spec.name]
-    assert result.status in ("done", "pending"), result.reason
+    assert result.status == "done", result.reason
     data = out / "data" / f"{spec.name}.json"
     assert data.is_file()
     assert load_result(data).name == spec.name
-    if result.status == "pending":  # only allowed while an input is missing, and says which
-        assert result.reason and not result.figures
-        return
     assert result.quick
     assert result.figures
     for fig in result.figures:

@@ -1,13 +1,31 @@
 """Emergent stops in MuJoCo: no fall, and shorter than finishing the step where allowed."""
 
-import math
-
 import pytest
 from conftest import stop_row
 
 from hrpstop import ConfigError, PlanError
+from hrpstop.runs.spec import TrialSpec
+from hrpstop.stopping.methods.map3d import MIN_LEAD
 
-T_F = 0.265  # [s] kairo's limit time from its map (max(T_s1) before, min(T_s1) after)
+T_F = 0.265  # [s] kairo's limit time (max(T_s1) before, min(T_s1) after); checked below
+
+
+@pytest.fixture(scope="module")
+def kairo_map():
+    return TrialSpec(robot="kairo", n_steps=6, method="map3d").stop_method().map
+
+
+def expected_rule(cmap, tc):
+    """The Fig. 11 rule of the map at ``tc``, with the reachable-landing rule of map3d."""
+    if tc < cmap.t_f:
+        return "max_ts1"
+    adm = cmap.admissible_set(tc)
+    earliest = float(adm.ts1[adm.y_ok].min())
+    return "shortest_reachable" if earliest - adm.tc < MIN_LEAD - 1e-9 else "min_ts1"
+
+
+def test_the_limit_time_is_the_maps(kairo_map):
+    assert kairo_map.t_f == pytest.approx(T_F, abs=0.0026)  # the parametrization below uses it
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +41,7 @@ def finish():
 
 
 @pytest.mark.parametrize("tc", [0.05, T_F - 0.02, T_F + 0.02, 0.7])
-def test_map3d_stop_in_single_support_does_not_fall_and_beats_finish_step(tc, finish):
+def test_map3d_stop_in_single_support_does_not_fall_and_beats_finish_step(tc, finish, kairo_map):
     out = stop_row(tc, step=3, method="map3d", n_steps=6)
     naive = finish(tc)
     assert out["phase"] == "single" and naive["phase"] == "single"
@@ -32,7 +50,7 @@ def test_map3d_stop_in_single_support_does_not_fall_and_beats_finish_step(tc, fi
     assert out["at_rest"]
     # V_L = 0.05 m holds up to the map's steady-walk assumption (step 3 of 6 is nearly steady).
     assert out["max_zmp_error"] <= 0.05 + 5e-3
-    assert out["rule"] == ("max_ts1" if tc < T_F else "min_ts1") or tc > 0.6
+    assert out["rule"] == expected_rule(kairo_map, tc)
     # The criteria allow a shorter step than the planned 0.2 m here: the stop is shorter.
     assert out["s1"] < naive["s1"] - 0.02
     assert out["com_travel_after_command"] < naive["com_travel_after_command"] - 0.02
@@ -77,4 +95,3 @@ def test_bad_command_time_is_a_clear_error():
         stop_row(0.2, at=3.0)
     with pytest.raises(ConfigError, match=r"at=99"):
         stop_row(None, at=99.0)
-    assert not math.isnan(T_F)

@@ -8,7 +8,8 @@ import pytest
 from hrpstop import ConfigError
 from hrpstop.runs.spec import TrialSpec
 from hrpstop.runs.stop_run import run_stop
-from hrpstop.runs.sweep import SweepConfig, run_sweep, write_outputs
+from hrpstop.runs.sweep import SweepConfig, run_sweep
+from hrpstop.runs.sweep_report import write_outputs
 from hrpstop.runs.trial import build_trial
 from hrpstop.stopping.controller import StopController
 from hrpstop.stopping.injector import TimeTrigger, command_time

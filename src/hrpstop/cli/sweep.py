@@ -108,7 +108,8 @@ def _run(args: argparse.Namespace) -> int:
 def _run_cycle(args: argparse.Namespace) -> int:
     from hrpstop.cli._common import emit_json
     from hrpstop.errors import ConfigError
-    from hrpstop.runs.sweep import ALL_METHODS, SweepConfig, run_sweep, write_outputs
+    from hrpstop.runs.sweep import ALL_METHODS, SweepConfig, run_sweep
+    from hrpstop.runs.sweep_report import write_outputs
 
     disturbance = None
     if args.disturbance is not None:

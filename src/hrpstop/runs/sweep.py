@@ -23,58 +23,26 @@ Carlo of :mod:`hrpstop.robustness`.)
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-import io
-import json
-import math
 import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from hrpstop.atomic import atomic_path, atomic_write_text
 from hrpstop.errors import ConfigError
 from hrpstop.runs.result import TrialResult
 from hrpstop.runs.spec import TrialSpec
 from hrpstop.runs.stop_run import MAX_AFTER_END, run_stop
+from hrpstop.runs.sweep_report import COLUMNS, summarize
 from hrpstop.runs.trial import build_trial
 from hrpstop.sim.disturbances import Disturbance
 from hrpstop.stopping.methods import list_methods
 
-__all__ = ["ALL_METHODS", "SweepConfig", "command_grid", "run_sweep", "summarize", "write_outputs"]
+__all__ = ["ALL_METHODS", "COLUMNS", "SweepConfig", "command_grid", "run_sweep"]
 
 ALL_METHODS = ("map3d", "map2d", "online", "finish-step")
-COLUMNS = (
-    "method",
-    "t_cycle",
-    "step",
-    "tc",
-    "phase",
-    "s1",
-    "ts1",
-    "rule",
-    "landing_soon",
-    "speed_ratio",
-    "method_s1",
-    "method_ts1",
-    "fell",
-    "fall_reason",
-    "com_travel_after_command",
-    "time_to_rest",
-    "max_zmp_error",
-    "min_support_margin",
-    "at_rest",
-    "steps_after_command",
-    "shared_with",
-    "push_applied",
-    "trial_wall_s",
-)
 
 
 @dataclass(frozen=True)
@@ -254,163 +222,3 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
         disturbance=None if cfg.disturbance is None else cfg.disturbance.to_dict(),
     )
     return {"rows": rows, "summary": summary}
-
-
-def _by_method(rows: list[dict]) -> dict[str, dict[float, dict]]:
-    out: dict[str, dict[float, dict]] = {}
-    for r in rows:
-        out.setdefault(r["method"], {})[r["t_cycle"]] = r
-    return out
-
-
-def summarize(rows: list[dict], cfg: SweepConfig) -> dict[str, Any]:
-    """Falls and travel per method; map3d against the others; where online differs."""
-    by = _by_method(rows)
-    per: dict[str, Any] = {}
-    for m, table in by.items():
-        travel = np.array([r["com_travel_after_command"] for r in table.values()], dtype=float)
-        per[m] = {
-            "trials": len(table),
-            "falls": sum(r["fell"] for r in table.values()),
-            "fall_times": [t for t, r in table.items() if r["fell"]],
-            "not_at_rest": sum(not r["at_rest"] for r in table.values()),
-            "landing_soon": sum(bool(r["landing_soon"]) for r in table.values()),
-            "travel_mean": float(np.nanmean(travel)),
-            "travel_min": float(np.nanmin(travel)),
-            "travel_max": float(np.nanmax(travel)),
-            "max_zmp_error_single": _nanmax(
-                r["max_zmp_error"] for r in table.values() if r["phase"] == "single"
-            ),
-            "min_support_margin": _nanmin(r["min_support_margin"] for r in table.values()),
-        }
-    out: dict[str, Any] = {"methods": per}
-    if "map3d" in by:
-        ref = by["map3d"]
-        cmp: dict[str, Any] = {}
-        for other in ("map2d", "finish-step"):
-            if other not in by:
-                continue
-            shorter = equal = longer = 0
-            allowed_not_shorter = []
-            for t, r in ref.items():
-                o = by[other].get(t)
-                if o is None or r["phase"] != "single":
-                    continue
-                d = r["com_travel_after_command"] - o["com_travel_after_command"]
-                shorter += d < -1e-3
-                equal += abs(d) <= 1e-3
-                longer += d > 1e-3
-                if r["s1"] is not None and o["s1"] is not None and r["s1"] < o["s1"] - 1e-3:
-                    if d > -1e-3:
-                        allowed_not_shorter.append(t)
-            cmp[other] = {
-                "single_support_commands": shorter + equal + longer,
-                "map3d_shorter": shorter,
-                "equal_within_1mm": equal,
-                "map3d_longer": longer,
-                "shorter_step_but_not_shorter_travel": allowed_not_shorter,
-            }
-        out["map3d_vs"] = cmp
-        if "online" in by:
-            diff = []
-            for t, r in ref.items():
-                o = by["online"].get(t)
-                if o is None:
-                    continue
-                if not (_same(r["s1"], o["s1"]) and _same(r["ts1"], o["ts1"])):
-                    diff.append(
-                        {"t_cycle": t, "step": r["step"], "tc": r["tc"],
-                         "map3d": [r["s1"], r["ts1"], r["rule"]],
-                         "online": [o["s1"], o["ts1"], o["rule"]],
-                         "travel_map3d": r["com_travel_after_command"],
-                         "travel_online": o["com_travel_after_command"]}
-                    )  # fmt: skip
-            out["online_differs_from_map3d"] = {"count": len(diff), "where": diff}
-    return out
-
-
-def _same(a: float | None, b: float | None) -> bool:
-    """Equal decisions: both None, or within 1e-6 (m or s; the grids are 1 mm and 5 ms)."""
-    return (a is None and b is None) or (a is not None and b is not None and abs(a - b) < 1e-6)
-
-
-def _nanmax(values: Any) -> float | None:
-    arr = np.array([v for v in values if v is not None], dtype=float)
-    return float(np.nanmax(arr)) if arr.size and np.any(np.isfinite(arr)) else None
-
-
-def _nanmin(values: Any) -> float | None:
-    arr = np.array([v for v in values if v is not None], dtype=float)
-    return float(np.nanmin(arr)) if arr.size and np.any(np.isfinite(arr)) else None
-
-
-def _clean(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, np.generic):
-        return v.item()
-    return v
-
-
-def write_outputs(result: dict[str, Any], out_dir: str | os.PathLike[str]) -> dict[str, str]:
-    """Write ``sweep.jsonl``, ``sweep.csv``, ``summary.json`` and the PNG plots, atomically."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    rows = [{k: _clean(r.get(k)) for k in COLUMNS} for r in result["rows"]]
-    atomic_write_text(out / "sweep.jsonl", "".join(json.dumps(r) + "\n" for r in rows))
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=list(COLUMNS))
-    writer.writeheader()
-    writer.writerows(rows)
-    atomic_write_text(out / "sweep.csv", buf.getvalue())
-    from hrpstop.jsonable import to_jsonable
-
-    atomic_write_text(
-        out / "summary.json", json.dumps(to_jsonable(result["summary"]), indent=2) + "\n"
-    )
-    paths = {
-        "jsonl": str(out / "sweep.jsonl"),
-        "csv": str(out / "sweep.csv"),
-        "summary": str(out / "summary.json"),
-    }
-    paths.update(_plots(result, out))
-    return paths
-
-
-def _plots(result: dict[str, Any], out: Path) -> dict[str, str]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    by = _by_method(result["rows"])
-    summary = result["summary"]
-    dt = summary.get("dt", 0.005)
-    files = {}
-    for key, title, value in (
-        ("travel_png", "CoM travel after the command [m]", "com_travel_after_command"),
-        ("success_png", "stopped without falling (1) / fell (0)", "fell"),
-    ):
-        fig, ax = plt.subplots(figsize=(9, 4))
-        for i, (m, table) in enumerate(by.items()):
-            t = np.array(sorted(table))
-            if value == "fell":
-                y = np.array([0.0 if table[k]["fell"] else 1.0 for k in t]) + 0.02 * i
-            else:
-                y = np.array([table[k][value] for k in t], dtype=float)
-            ax.plot(t, y, label=m, lw=1.4, marker="." if t.size < 60 else None)
-        first = next(iter(by.values()))
-        for r in first.values():  # shade the double supports
-            if r["phase"] == "double":
-                ax.axvspan(r["t_cycle"], r["t_cycle"] + dt, color="0.9", lw=0)
-        ax.set_xlabel("command time from the start of the gait cycle [s] (grey: double support)")
-        ax.set_ylabel(title)
-        ax.grid(alpha=0.3)
-        ax.legend()
-        fig.tight_layout()
-        path = out / ("sweep_travel.png" if value != "fell" else "sweep_success.png")
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=120, format="png")
-        plt.close(fig)
-        files[key] = str(path)
-    return files
