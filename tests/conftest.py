@@ -6,8 +6,20 @@ if not os.environ.get("DISPLAY"):
     os.environ.setdefault("MUJOCO_GL", "egl")  # read by mujoco at import, so set it first
 
 
-def stop_row(tc=None, *, step=4, method="map3d", n_steps=8, at=None, obstacle=None,
-             disturbance=None, rrd=None, ending=None, s1=None, map_path=None):
+def stop_row(
+    tc=None,
+    *,
+    step=4,
+    method="map3d",
+    n_steps=8,
+    at=None,
+    obstacle=None,
+    disturbance=None,
+    rrd=None,
+    ending=None,
+    s1=None,
+    map_path=None,
+):
     """One stop trial through the trial builder; its flat record (what ``hrpstop stop`` prints)."""
     from hrpstop.runs.spec import StopTrigger, TrialSpec
     from hrpstop.runs.trial import run_trial

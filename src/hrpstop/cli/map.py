@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from hrpstop.pattern.ending import ENDING_KINDS
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``map`` command group (build, query, plot)."""
@@ -17,7 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     b.add_argument("--out", required=True, help="map file to write (.npz)")
     b.add_argument("--config", default=None, help="MapConfig TOML (or .json) file")
     b.add_argument("--vl", type=float, default=None, help="permissible ZMP error V_L, x and y [m]")
-    b.add_argument("--ending", choices=("close", "direct"), default=None, help="stop ending")
+    b.add_argument("--ending", choices=ENDING_KINDS, default=None, help="stop ending")
     add_controller_arguments(b)
     b.add_argument("--no-progress", action="store_true", help="no progress bar")
     b.set_defaults(func=_build)

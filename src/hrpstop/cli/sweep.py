@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import argparse
 
+from hrpstop.pattern.ending import ENDING_KINDS
+
 SPEC_HELP = (
     "disturbance, KEY=VALUE,... where VALUE is a number or, with --trials, U(LO,HI) "
     "(uniform); e.g. 'push=U(0,30),push_dir=U(-3.14,3.14),push_time=U(0,0.3),"
@@ -46,6 +48,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--map", default=None, help="criteria map file (default: built and cached)")
     p.add_argument(
         "--out", default=None, help="output folder (default out/sweep; Monte Carlo out/robustness)"
+    )
+    p.add_argument(
+        "--ending",
+        choices=ENDING_KINDS,
+        default=None,
+        help="stop ending after the modified step (default: the map's, else 'close')",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -96,6 +104,11 @@ def _run(args: argparse.Namespace) -> int:
     from hrpstop.errors import ConfigError
 
     if args.trials is not None:
+        if args.ending is not None:
+            raise ConfigError(
+                "--ending is for a sweep of the gait cycle; the Monte Carlo runs the map's "
+                "ending (build the map with `hrpstop map build --ending ...`, pass it with --map)"
+            )
         return _run_montecarlo(args)
     for flag in ("scheduler", "tc", "max_new_trials"):
         if getattr(args, flag) is not None:
@@ -130,6 +143,7 @@ def _run_cycle(args: argparse.Namespace) -> int:
         workers=args.workers,
         map_path=args.map,
         disturbance=disturbance,
+        ending=args.ending,
     )
     result = run_sweep(cfg, progress=not args.no_progress)
     files = write_outputs(result, args.out or "out/sweep")

@@ -22,6 +22,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from hrpstop.constants import PAPER_DOUBLE_SUPPORT, PAPER_SINGLE_SUPPORT
 from hrpstop.errors import ConfigError, check_finite, check_positive
 
 __all__ = ["ENDING_KINDS", "EndingKind", "StopEnding"]
@@ -35,8 +36,8 @@ class StopEnding:
     """How a stop ends after the modified step (see the module docstring)."""
 
     kind: str = "close"  # "close" or "direct"
-    double_support: float = 0.1  # [s] each double support of the ending
-    closing_single_support: float = 0.8  # [s] single support of the closing step ("close")
+    double_support: float = PAPER_DOUBLE_SUPPORT  # [s] each double support of the ending
+    closing_single_support: float = PAPER_SINGLE_SUPPORT  # [s] the closing step ("close")
 
     def __post_init__(self) -> None:
         if self.kind not in ENDING_KINDS:

@@ -19,6 +19,7 @@ from typing import Literal
 
 import numpy as np
 
+from hrpstop.constants import PAPER_DOUBLE_SUPPORT, PAPER_SINGLE_SUPPORT, PAPER_STEP_LENGTH
 from hrpstop.errors import ConfigError, PlanError, check_finite, check_positive
 from hrpstop.pattern.ending import StopEnding
 from hrpstop.pattern.reference import ZmpReference
@@ -97,17 +98,21 @@ class Step:
 
 @dataclass(frozen=True)
 class WalkParams:
-    """A straight walk from standing to standing (the paper's default gait)."""
+    """A straight walk from standing to standing (defaults: the paper's gait on HRP-2).
 
-    step_length: float = 0.2  # [m], support foot to landing foot
-    step_width: float = 0.19  # [m], lateral distance between the feet
-    single_support: float = 0.8  # [s]
-    double_support: float = 0.1  # [s]
+    A robot's own gait is :attr:`hrpstop.robots.description.RobotDescription.gait`;
+    :attr:`hrpstop.runs.spec.TrialSpec.walk` turns it into these parameters.
+    """
+
+    step_length: float = PAPER_STEP_LENGTH  # [m], support foot to landing foot
+    step_width: float = 0.19  # [m], lateral distance between the feet (HRP-2's)
+    single_support: float = PAPER_SINGLE_SUPPORT  # [s]
+    double_support: float = PAPER_DOUBLE_SUPPORT  # [s]
     n_steps: int = 4  # full-length steps; a closing step is added to end at rest
     first_swing: Foot = "right"
     initial_rest: float = 0.5  # [s] standing before the ZMP starts moving
     start_transfer: float = 0.4  # [s] ZMP from the feet midpoint to the first support foot
-    final_transfer: float = 0.1  # [s] ZMP from the last support foot to the feet midpoint
+    final_transfer: float = PAPER_DOUBLE_SUPPORT  # [s] ZMP from the last support to the midpoint
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -170,7 +175,7 @@ class FootstepPlan:
     right_start: FootPose
     steps: tuple[Step, ...]
     start_transfer_time: float = 0.5  # [s]
-    final_transfer: float = 0.1  # [s]
+    final_transfer: float = PAPER_DOUBLE_SUPPORT  # [s]
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "steps", tuple(self.steps))

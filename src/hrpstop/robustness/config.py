@@ -1,6 +1,5 @@
 """What a Monte Carlo runs: its config, the trial every draw disturbs, and the draws."""
 
-
 from __future__ import annotations
 
 import functools
@@ -182,5 +181,3 @@ def _spec(robot: str | None, n_steps: int, map_path: str | None, method: str) ->
 def acts_after_command(d: Disturbance) -> bool:
     """Whether the disturbance leaves the walk before the command nominal (push only)."""
     return not d.changes_model and d.ft_noise == 0.0 and d.ft_delay == 0.0
-
-

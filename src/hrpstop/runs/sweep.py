@@ -125,9 +125,7 @@ def _init_worker(cfg: SweepConfig) -> None:
     _WORKER.update(cfg=cfg, trial=trial, t0=t0, start=trial.session.snapshot(), methods=methods)
 
 
-def _row(
-    result: TrialResult, t_cycle: float, shared: str | None, wall: float
-) -> dict[str, Any]:
+def _row(result: TrialResult, t_cycle: float, shared: str | None, wall: float) -> dict[str, Any]:
     row = result.to_row()
     row.update(t_cycle=round(t_cycle, 9), shared_with=shared, trial_wall_s=wall)
     return {c: row[c] for c in COLUMNS}
