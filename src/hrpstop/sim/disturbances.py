@@ -12,7 +12,8 @@ A :class:`Disturbance` is a frozen, seeded description recorded with each trial:
 * ``ft_noise`` [N] and ``ft_delay`` [s]: Gaussian noise on the measured vertical
   forces, ``ft_noise`` · 1e-3 [m/N]-scaled noise on the CoPs, and a delay of the
   force/torque-derived measurements by a whole number of control ticks;
-* ``friction``: the floor's sliding friction coefficient;
+* ``friction``: the floor's sliding friction coefficient (the floor is given
+  the higher geom priority, so this is the sole-floor contact's coefficient);
 * ``floor_tilt`` [rad] about the world y axis (positive: the floor rises ahead);
 * ``step_height`` [m]: a flat platform of that height starting ``step_at`` [m]
   ahead of the start.
@@ -125,6 +126,10 @@ class Disturbance:
             model = copy.deepcopy(mujoco_model(robot))
         floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, names.FLOOR_GEOM)
         model.geom_friction[floor_id, 0] = self.friction
+        # MuJoCo mixes the friction of two geoms of equal priority by taking the larger
+        # one, so with the soles at 1.0 a lower floor friction would do nothing: give
+        # the floor the higher priority so that its friction is the contact's.
+        model.geom_priority[floor_id] = int(model.geom_priority.max()) + 1
         if self.mass_error or self.com_error:
             for b in range(1, model.nbody):
                 model.body_mass[b] *= 1.0 + self.mass_error
