@@ -1,75 +1,98 @@
 r"""A switchable stabilizer for position-controlled walking (in the manner of HRP-2's).
 
-Open-loop tracking leaves the measured ZMP to whatever the contacts make of the
-joint references: with both feet down the force split is set by tiny joint
-errors, so at lift-off the load jumps and the robot rocks on its soles. The
-stabilizer closes three loops on the measured state, each tick:
+The robot's joints are stiff position servos (kairo's legs: kp = 30000 N m/rad),
+so the stabilizer acts through small offsets of the feet targets of the
+whole-body IK, computed each tick from the measurement. Its loops (each one off
+when its gain is 0; gains in :class:`StabilizerGains`, reasons in
+``docs/balance.md``):
 
 1. **DCM feedback** picks the desired ZMP
    :math:`p_d = p^{ref} + k_\xi (\xi_m - \xi^{ref})`, with the divergent
-   component of motion :math:`\xi = c + \dot c / \omega` (measured CoM and its
-   finite-difference velocity; the simulator's CoM stands in for an estimator).
-2. **Foot force difference control** (double support) raises or lowers the feet
-   against each other so that the measured split of the vertical force matches
-   the split implied by where :math:`p_d` lies between the feet.
-3. **Ankle damping control** (each loaded foot) tilts the sole about its x and
-   y axes so that the foot's measured CoP moves toward its desired CoP
-   (:math:`p_d` clipped into the sole in single support, the sole centre below the
-   ankle in double support), with a leak back to flat. **Off by default**
-   (``cop = 0``): on kairo, with the stiff position servos and no joint compliance
-   to absorb it, a tilt of the sole target rotates the whole body about the
-   ankle and made the robot fall within 4 steps for either sign of the gain
-   (measured with ``cop`` = ±3, ±6, ±8 rad/(m s), with and without DCM feedback).
-   Only loop 2 (with the split taken from loop 1) is active by default.
+   component of motion :math:`\xi = c + \dot c / \omega`, clipped into the
+   support region a margin inside the soles in contact.
+2. **Wrench distribution** (closed form): each loaded foot's desired CoP is
+   :math:`p_d` clipped into its sole with a margin; in double support the
+   vertical-force split is the one that puts the combined CoP closest to
+   :math:`p_d` on the segment between the two foot CoPs.
+3. **Foot force difference control** (double support) raises or lowers the feet
+   against each other so that the measured split matches the wanted one.
+4. **Foot CoP (damping) control** tilts each loaded sole so that its measured CoP
+   moves toward its desired CoP. Written as Kajita's damping control
+   :math:`\dot\theta = \Delta\tau / D - \theta / T_{leak}`, with
+   :math:`D = k_p^{ankle} T_{cop}`: with a rigid foot the ankle servo's stiffness
+   turns a sole tilt into ankle torque, so :math:`T_{cop}` is the loop's time
+   constant (≥ 50 ms: with the 5 ms control period and the servo's own lag a
+   faster loop cannot work; the earlier gains of 3-8 rad/(m s) were time
+   constants of 2-6 ms, which is why the robot fell with them).
+5. **Body-inclination control** (IMU): each loaded foot's sole tilt also
+   integrates the waist's measured roll and pitch, weighted by the foot's share
+   of the vertical force, so that the servo deflection that leans the whole robot
+   over its support foot is taken out; with a leak.
+6. **State feedback** (in :class:`~hrpstop.control.walking.WalkingController`)
+   pulls the pattern generator's cart state toward the measured CoM position and
+   (filtered) velocity by a fraction ``state_feedback`` per tick.
 
-4. **State feedback** pulls the pattern generator's cart state toward the
-   measured CoM position and (filtered) velocity by a fraction ``state_feedback``
-   per tick (its previous state moves with it, so only eq. (1)'s error terms
-   react). The preview controller then replans the CoM from where the robot
-   really is. With 0.01 kairo survives 20 N s forward and 15 N s lateral waist
-   pushes in single support that topple it without (it falls at 10 N s); with
-   0.05 the loop is unstable.
-
-The corrections of loops 2-3 are offsets on the feet targets of the whole-body IK.
+Contact state comes from the F/T vertical forces with hysteresis
+(:class:`~hrpstop.control.contact.ContactHysteresis`), not from the simulator's
+contact list.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from hrpstop.constants import GRAVITY
+from hrpstop.control.contact import ContactHysteresis
 from hrpstop.errors import ConfigError, check_positive
 from hrpstop.robots.description import SoleGeometry
 from hrpstop.robots.measurement import Measurement
 
-__all__ = ["FootCorrection", "Stabilizer", "StabilizerGains"]
+__all__ = ["FootCorrection", "Stabilizer", "StabilizerGains", "base_roll_pitch"]
+
+SIDES = ("left", "right")
 
 
 @dataclass(frozen=True)
 class StabilizerGains:
-    """Gains of the stabilizer."""
+    """Gains of the stabilizer (a loop whose gain is 0 is off)."""
 
     dcm: float = 0.0  # k_ξ [1]: ZMP shift per DCM error (0: the split follows the reference)
-    cop: float = 0.0  # [rad] / ([m] [s]) ankle tilt rate per CoP error at full load (off)
+    cop: float = 0.0  # [1] foot CoP (damping) control on/off scale (1: time constant cop_time)
+    cop_time: float = 0.1  # [s] T_cop of the damping control (>= 0.05)
     cop_leak: float = 0.4  # [s] time constant back to a flat sole
+    cop_margin: float = 0.02  # [m] desired CoPs this far inside the sole edges
     max_tilt: float = 0.1  # [rad]
+    attitude: float = 0.0  # [1/s] body-inclination loop: sole tilt rate per waist tilt
+    attitude_leak: float = 1.0  # [s]
     force: float = 2e-5  # [m] / ([N] [s]) foot height rate per force-split error
     force_leak: float = 0.3  # [s]
     max_dz: float = 0.02  # [m]
     state_feedback: float = 0.01  # [1] per tick: blend of the measured CoM state into the cart's
     velocity_filter: float = 0.2  # [1] low-pass factor of the measured CoM velocity
+    contact_on: float = 0.10  # [1] of the weight: a foot is in contact above this force
+    contact_off: float = 0.03  # [1] of the weight: ... and leaves contact below this one
 
     def __post_init__(self) -> None:
-        for key in ("cop_leak", "max_tilt", "force", "force_leak", "max_dz"):
+        for key in ("cop_leak", "max_tilt", "force", "force_leak", "max_dz", "attitude_leak",
+                    "contact_on"):  # fmt: skip
             check_positive(key, getattr(self, key))
         if not 0.0 <= self.state_feedback <= 1.0:
             raise ConfigError(f"state_feedback={self.state_feedback}; valid: [0, 1]")
         if not 0.0 < self.velocity_filter <= 1.0:
             raise ConfigError(f"velocity_filter={self.velocity_filter}; valid: (0, 1]")
-        if not self.cop >= 0:
-            raise ConfigError(f"cop={self.cop} must be >= 0")
+        for key in ("cop", "dcm", "attitude", "cop_margin"):
+            if not getattr(self, key) >= 0:
+                raise ConfigError(f"{key}={getattr(self, key)} must be >= 0")
+        if self.cop_time < 0.05:
+            raise ConfigError(
+                f"cop_time={self.cop_time} s: the CoP loop needs a time constant of at "
+                "least 0.05 s (ten control periods)"
+            )
+        if not 0.0 <= self.contact_off < self.contact_on:
+            raise ConfigError(f"contact_off={self.contact_off} must be in [0, contact_on)")
 
 
 @dataclass(frozen=True)
@@ -81,6 +104,20 @@ class FootCorrection:
     pitch: float = 0.0  # [rad]
 
 
+def base_roll_pitch(quat_wxyz: np.ndarray) -> np.ndarray:
+    """Roll and pitch (world x, y axes, small-angle rotation vector) of the waist [rad].
+
+    The horizontal part of the rotation that takes the world z axis onto the
+    waist's z axis: (roll, pitch) > 0 when the waist leans toward -y / +x.
+    """
+    w, x, y, z = (float(v) for v in quat_wxyz)
+    # Waist z axis in the world (third column of the rotation matrix).
+    zx = 2.0 * (x * z + w * y)
+    zy = 2.0 * (y * z - w * x)
+    zz = 1.0 - 2.0 * (x * x + y * y)
+    return np.array([math.atan2(-zy, zz), math.atan2(zx, zz)])
+
+
 class Stabilizer:
     """State and update of the stabilizer.
 
@@ -90,6 +127,8 @@ class Stabilizer:
         mass: Robot mass [kg].
         dt: Control period [s].
         gains: Gains.
+        ankle_stiffness: Position-servo stiffness of the ankle pitch and roll joints
+            [N m] / [rad] (the damping control's D = stiffness · cop_time).
     """
 
     def __init__(
@@ -99,17 +138,24 @@ class Stabilizer:
         mass: float,
         dt: float,
         gains: StabilizerGains | None = None,
+        ankle_stiffness: float = 30000.0,
     ) -> None:
+        check_positive("ankle_stiffness", ankle_stiffness)
         self.sole = sole
         self.omega = omega
         self.weight = mass * GRAVITY
         self.dt = dt
         self.gains = StabilizerGains() if gains is None else gains
+        self.ankle_stiffness = ankle_stiffness
         self.tilt = {"left": np.zeros(2), "right": np.zeros(2)}  # (roll, pitch) [rad]
         self.dz = 0.0  # z_left - z_right offset [m]
         self._last_com: np.ndarray | None = None
         self.com_velocity = np.zeros(2)  # filtered measured CoM velocity [m/s]
         self.desired_zmp = np.zeros(2)
+        self.desired_cop = {s: np.full(2, np.nan) for s in SIDES}  # world [m]
+        g = self.gains
+        self.contact = ContactHysteresis(g.contact_on * self.weight, g.contact_off * self.weight)
+        self.contact.state[:] = True  # the robot starts standing on both feet
 
     def _clip_into_sole(self, point_in_sole: np.ndarray, margin: float = 0.01) -> np.ndarray:
         back, front = -self.sole.ankle_to_heel + margin, self.sole.ankle_to_toe - margin
@@ -138,50 +184,81 @@ class Stabilizer:
             swinging: Whether each foot is in its swing.
         """
         g = self.gains
+        dt = self.dt
         com = meas.com_in_world[:2]
-        raw = np.zeros(2) if self._last_com is None else (com - self._last_com) / self.dt
+        raw = np.zeros(2) if self._last_com is None else (com - self._last_com) / dt
+        first = self._last_com is None
         self._last_com = com.copy()
         a = g.velocity_filter
-        self.com_velocity = raw if self._last_com is None else a * raw + (1 - a) * self.com_velocity
-        vel = self.com_velocity
-        dcm_err = (com + vel / self.omega) - (com_ref + com_vel_ref / self.omega)
-        p_d = zmp_ref + g.dcm * dcm_err
-        self.desired_zmp = p_d
-        loaded = {
-            s: bool(meas.in_contact[i]) and not swinging[s] for i, s in enumerate(("left", "right"))
-        }
-        fz = {s: float(meas.normal_force[i]) for i, s in enumerate(("left", "right"))}
+        self.com_velocity = raw if first else a * raw + (1 - a) * self.com_velocity
+        fz = np.asarray(meas.normal_force, dtype=float)
+        self.contact.update(fz)
+        loaded = {s: bool(self.contact.state[i]) and not swinging[s] for i, s in enumerate(SIDES)}
         both = loaded["left"] and loaded["right"]
-        # Force difference control.
+        # 1. DCM feedback.
+        dcm_err = (com + self.com_velocity / self.omega) - (com_ref + com_vel_ref / self.omega)
+        p_d = zmp_ref + g.dcm * dcm_err
+        # 2. Wrench distribution: each loaded foot's desired CoP inside its sole, and the
+        # vertical-force split that brings the combined CoP closest to p_d.
+        rot_t, cops = {}, {}
+        for side in SIDES:
+            x, y, yaw = feet_xy_yaw[side]
+            c, s_ = math.cos(yaw), math.sin(yaw)
+            rot_t[side] = np.array([[c, s_], [-s_, c]])  # world -> sole (2-D)
+            local = self._clip_into_sole(rot_t[side] @ (p_d - [x, y]), g.cop_margin)
+            cops[side] = np.array([x, y]) + rot_t[side].T @ local
         if both:
-            a, b = feet_xy_yaw["left"][:2], feet_xy_yaw["right"][:2]
-            seg = b - a
-            alpha = float(np.clip(np.dot(p_d - a, seg) / max(np.dot(seg, seg), 1e-9), 0.0, 1.0))
-            total = fz["left"] + fz["right"]
-            diff_des = total * ((1.0 - alpha) - alpha)  # f_left - f_right wanted
-            diff_meas = fz["left"] - fz["right"]
-            self.dz += self.dt * (-g.force * (diff_des - diff_meas) - self.dz / g.force_leak)
+            seg = cops["right"] - cops["left"]
+            alpha = float(
+                np.clip(np.dot(p_d - cops["left"], seg) / max(np.dot(seg, seg), 1e-9), 0.0, 1.0)
+            )  # share of the right foot
+            p_d = cops["left"] + alpha * seg
         else:
-            self.dz -= self.dt * self.dz / g.force_leak
+            alpha = 0.0 if loaded["left"] else 1.0
+            support = "left" if loaded["left"] else "right"
+            p_d = cops[support] if (loaded["left"] or loaded["right"]) else p_d
+        self.desired_zmp = p_d
+        share = {"left": 1.0 - alpha, "right": alpha}
+        # 3. Foot force difference control.
+        if both:
+            total = fz[0] + fz[1]
+            diff_des = total * (share["left"] - share["right"])  # f_left - f_right wanted
+            diff_meas = fz[0] - fz[1]
+            self.dz += dt * (-g.force * (diff_des - diff_meas) - self.dz / g.force_leak)
+        else:
+            self.dz -= dt * self.dz / g.force_leak
         self.dz = float(np.clip(self.dz, -g.max_dz, g.max_dz))
-        # Ankle damping control.
+        # 5. Body inclination from the IMU (world axes).
+        lean = np.zeros(2)
+        if g.attitude > 0 and meas.base_orientation_in_world is not None:
+            lean = base_roll_pitch(meas.base_orientation_in_world)
         out = {}
-        for i, side in enumerate(("left", "right")):
+        fz_total = max(float(np.sum(np.where([loaded[s] for s in SIDES], fz, 0.0))), 1e-9)
+        for i, side in enumerate(SIDES):
             tilt = self.tilt[side]
-            if loaded[side] and np.all(np.isfinite(meas.foot_zmp_in_world[i])) and fz[side] > 20.0:
-                x, y, yaw = feet_xy_yaw[side]
-                c, s_ = np.cos(yaw), np.sin(yaw)
-                rot_t = np.array([[c, s_], [-s_, c]])
-                cop = rot_t @ (meas.foot_zmp_in_world[i] - [x, y])
-                want = np.zeros(2) if both else self._clip_into_sole(rot_t @ (p_d - [x, y]))
-                err = cop - want
-                load = fz[side] / self.weight
-                # CoP toward the toe (err_x > 0): toe up (pitch < 0); toward the left
-                # edge (err_y > 0): left edge up (roll > 0).
-                rate = g.cop * load * np.array([err[1], -err[0]])
+            rate = np.zeros(2)
+            leak = g.cop_leak
+            cop_meas = meas.foot_zmp_in_world[i]
+            if loaded[side]:
+                self.desired_cop[side] = cops[side]
+                # 4. Damping control: CoP toward the toe (err_x > 0) -> toe up (pitch < 0);
+                # toward the left edge (err_y > 0) -> left edge up (roll > 0).
+                if g.cop > 0 and np.all(np.isfinite(cop_meas)) and fz[i] > 0:
+                    err = rot_t[side] @ (cop_meas - cops[side])
+                    torque_err = fz[i] * err  # [N m]
+                    rate += (g.cop / (self.ankle_stiffness * g.cop_time)) * np.array(
+                        [torque_err[1], -torque_err[0]]
+                    )
+                # 5. The waist leans forward (pitch > 0): pitch the sole target forward
+                # too, which rotates the real body back about the flat foot.
+                if g.attitude > 0:
+                    w = fz[i] / fz_total
+                    rate += g.attitude * w * (rot_t[side] @ lean)
+                    leak = min(leak, g.attitude_leak)
             else:
-                rate = np.zeros(2)
-            tilt += self.dt * (rate - tilt / g.cop_leak)
+                self.desired_cop[side] = np.full(2, np.nan)
+                leak = min(leak, g.attitude_leak, 0.05)  # an unloaded foot goes flat quickly
+            tilt += dt * (rate - tilt / leak)
             np.clip(tilt, -g.max_tilt, g.max_tilt, out=tilt)
             dz = 0.5 * self.dz if side == "left" else -0.5 * self.dz
             out[side] = FootCorrection(dz=dz, roll=float(tilt[0]), pitch=float(tilt[1]))

@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from hrpstop.constants import CONTROL_DT
+from hrpstop.control.landing import LandingCompensation
 from hrpstop.control.swing import CubicSegment, FootTrajectory
 from hrpstop.control.wholebody import FootTarget, IkGains, IkResult, WholeBodyIK, WholeBodyTargets
 from hrpstop.errors import ConfigError, check_positive
@@ -44,6 +45,7 @@ class WalkingConfig:
     preview: PreviewParams | None = None  # None: the defaults at the robot's CoM height
     stabilizer: bool = True  # close the force-split loop (and optional DCM / ankle loops)
     stabilizer_gains: object | None = None  # control.stabilizer.StabilizerGains; None: defaults
+    landing: bool = True  # swing foot compensates the measured waist lean (control.landing)
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)
@@ -96,6 +98,13 @@ class TickOutput:
 
 def _pose4(pose: FootPose, z: float = 0.0) -> np.ndarray:
     return np.array([pose.x, pose.y, z, pose.yaw])
+
+
+def ankle_stiffness(robot: RobotDescription, model: pin.Model) -> float:
+    """Servo stiffness of the joint that carries the left sole (the ankle roll) [N m] / [rad]."""
+    joint = model.frames[model.getFrameId(robot.feet[0].sole_site)].parentJoint
+    gains = dict(zip(robot.joint_names, robot.servo_gains, strict=True))
+    return float(gains[model.names[joint]].kp)
 
 
 def half_sitting_configuration(robot: RobotDescription, model: pin.Model) -> np.ndarray:
@@ -156,9 +165,10 @@ class WalkingController:
 
             self.stabilizer = Stabilizer(
                 robot.sole, self.gains.params.omega, robot.mass, self.dt,
-                self.config.stabilizer_gains,
+                self.config.stabilizer_gains, ankle_stiffness=ankle_stiffness(robot, model),
             )
         self._corrections: dict = {}
+        self.landing = LandingCompensation(self.dt) if self.config.landing else None
         self._last_out: TickOutput | None = None
         self._leg_columns = {}
         vel = dict(zip(robot.joint_names, robot.velocity_limits, strict=True))
@@ -252,13 +262,23 @@ class WalkingController:
         sample = self.generator.step()
         t = sample.time
         feet = {}
+        sampled = {side: traj.sample(t) for side, traj in self.feet.items()}
         for side, traj in self.feet.items():
-            pose, rate = traj.sample(t)
+            pose, rate = sampled[side]
             corr = self._corrections.get(side)
+            roll_pitch = np.zeros(2)
             if corr is not None:
                 pose = pose.copy()
                 pose[2] += corr.dz
-                feet[side] = FootTarget(pose, rate, (corr.roll, corr.pitch))
+                roll_pitch += (corr.roll, corr.pitch)
+            if self.landing is not None:
+                other = "right" if side == "left" else "left"
+                pose, extra = self.landing.correct(
+                    side, self._swing_phase(side, t), pose, sampled[other][0][:3]
+                )
+                roll_pitch += extra
+            if roll_pitch.any():
+                feet[side] = FootTarget(pose, rate, (float(roll_pitch[0]), float(roll_pitch[1])))
             else:
                 feet[side] = FootTarget(pose, rate)
         com = np.array([sample.com_in_world[0], sample.com_in_world[1], self.com_height])
@@ -269,8 +289,20 @@ class WalkingController:
         self._last_out = TickOutput(t, sample, com, feet, result)
         return self._last_out
 
+    def _swing_phase(self, side: str, t: float) -> float | None:
+        """Progress in [0, 1] of ``side``'s swing at ``t``; None when the foot stands."""
+        seg = self.feet[side].segment_at(t)
+        t0, t1 = getattr(seg, "t0", None), getattr(seg, "t1", None)
+        if t0 is None or t1 is None or not t1 > t0:
+            return None
+        return min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+
     def feedback(self, meas: Measurement) -> None:
         """Hand the latest measurement to the stabilizer (no-op when it is off)."""
+        if self.landing is not None and meas.base_orientation_in_world is not None:
+            from hrpstop.control.stabilizer import base_roll_pitch
+
+            self.landing.observe(base_roll_pitch(meas.base_orientation_in_world))
         if self.stabilizer is None or self._last_out is None:
             return
         out = self._last_out

@@ -29,3 +29,6 @@ class Measurement:
     base_tilt: float  # [rad]
     fell: bool
     fall_reason: str | None
+    # The IMU on the waist (None when the source has none, e.g. hand-built test data).
+    base_orientation_in_world: np.ndarray | None = None  # (4,) quaternion, wxyz order
+    base_angular_velocity_in_base: np.ndarray | None = None  # (3,) gyro [rad/s]

@@ -226,6 +226,14 @@ class Simulator:
         return (meas.force_in_world, meas.zmp_in_world, contact,
                 self.sensing.sole_corners_in_world(self.data))
 
+    def _gyro(self) -> np.ndarray:
+        """Angular velocity of the waist in its own frame [rad/s] (a perfect gyro)."""
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(
+            self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, self._base_body, vel, 1
+        )
+        return vel[:3]
+
     def measure(self) -> Measurement:
         """Read the sensors and the contact state."""
         d = self.data
@@ -268,6 +276,8 @@ class Simulator:
             base_tilt=tilt,
             fell=reason is not None,
             fall_reason=reason,
+            base_orientation_in_world=d.xquat[self._base_body].copy(),  # wxyz (MuJoCo's order)
+            base_angular_velocity_in_base=self._gyro(),
         )
 
     # ---- snapshots (sweeps restart trials from a saved tick) -----------------------------

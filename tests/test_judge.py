@@ -1,0 +1,54 @@
+"""The balance judge: rules, contact hysteresis, and a negative control that must fail."""
+
+import numpy as np
+import pytest
+
+from hrpstop import ConfigError
+from hrpstop.control.contact import ContactHysteresis
+from hrpstop.pattern.gait import straight_walk
+from hrpstop.robots.registry import get_robot
+from hrpstop.runs.judge import FailureRules, judge_plan
+from hrpstop.runs.walk import walk_params_for
+from hrpstop.sim.disturbances import Disturbance
+
+
+def test_hysteresis_needs_the_on_threshold_to_touch_down_and_the_off_one_to_lift():
+    c = ContactHysteresis(on=50.0, off=20.0)
+    c.reset(np.array([0.0, 300.0]))
+    assert list(c.state) == [False, True]
+    assert c.update(np.array([40.0, 30.0])) == (None, None)  # between the thresholds
+    assert c.update(np.array([60.0, 10.0])) == ("touchdown", "liftoff")
+    assert c.update(np.array([30.0, 45.0])) == (None, None)
+    assert c.update(np.array([np.nan, 45.0])) == ("liftoff", None)  # NaN counts as unloaded
+
+
+def test_rules_are_checked():
+    with pytest.raises(ConfigError, match="unloaded_force"):
+        FailureRules(unloaded_force=200.0)
+    with pytest.raises(ConfigError, match="touchdown_off"):
+        FailureRules(touchdown_off=0.5)
+    with pytest.raises(ConfigError):
+        ContactHysteresis(on=10.0, off=20.0)
+
+
+def test_negative_control_a_slipping_walk_fails_without_falling():
+    # Floor friction 0.15: kairo keeps walking (no fall by FallCriteria), but its
+    # loaded feet slide by more than 10 mm; the judge must call that a failure.
+    # (Before the floor was given the geom priority, friction < 1 did nothing at all.)
+    kairo = get_robot("kairo")
+    plan = straight_walk(walk_params_for(kairo, 2))
+    out = judge_plan("kairo", plan, disturbance=Disturbance(friction=0.15))
+    assert out["failed"]
+    assert out["max_slip"] > 0.010
+    assert "slipped" in out["failure_reason"]
+    assert "fall" not in out["failure_reason"]
+
+
+def test_negative_control_a_push_that_topples_is_a_failure():
+    kairo = get_robot("kairo")
+    plan = straight_walk(walk_params_for(kairo, 1))
+    out = judge_plan(
+        "kairo", plan, disturbance=Disturbance(push=40.0, push_dir=1.5708, push_time=1.1)
+    )
+    assert out["failed"]
+    assert out["max_foot_tilt"] > 2.0
