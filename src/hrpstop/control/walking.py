@@ -10,6 +10,7 @@ cubic spline that keeps its position and velocity continuous.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 
@@ -17,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from hrpstop.constants import CONTROL_DT
+from hrpstop.control.deflection import DeflectionCompensation
 from hrpstop.control.landing import LandingCompensation
 from hrpstop.control.swing import CubicSegment, FootTrajectory
 from hrpstop.control.wholebody import FootTarget, IkGains, IkResult, WholeBodyIK, WholeBodyTargets
@@ -46,6 +48,7 @@ class WalkingConfig:
     stabilizer: bool = True  # close the force-split loop (and optional DCM / ankle loops)
     stabilizer_gains: object | None = None  # control.stabilizer.StabilizerGains; None: defaults
     landing: bool = True  # swing foot compensates the measured waist lean (control.landing)
+    deflection: bool = True  # joint references add the expected servo deflection
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)
@@ -169,6 +172,14 @@ class WalkingController:
             )
         self._corrections: dict = {}
         self.landing = LandingCompensation(self.dt) if self.config.landing else None
+        self.deflection = None
+        if self.config.deflection:
+            kp = np.array([g.kp for g in robot.servo_gains])
+            joint_v = np.array([model.joints[model.getJointId(n)].idx_v for n in robot.joint_names])
+            frames = tuple(model.getFrameId(f.sole_site) for f in robot.feet)
+            self.deflection = DeflectionCompensation(
+                model, joint_v, kp, frames, self.dt, data=self.ik.data
+            )
         self._last_out: TickOutput | None = None
         self._leg_columns = {}
         vel = dict(zip(robot.joint_names, robot.velocity_limits, strict=True))
@@ -286,6 +297,9 @@ class WalkingController:
         yaw = 0.5 * (feet["left"].pose_xyz_yaw[3] + feet["right"].pose_xyz_yaw[3])
         targets = WholeBodyTargets(com, com_vel, feet, yaw)
         result = self.ik.solve(targets, self.dt)
+        if self.deflection is not None:
+            offsets = self.deflection.offsets(result.q)
+            result = dataclasses.replace(result, joint_angles=result.joint_angles + offsets)
         self._last_out = TickOutput(t, sample, com, feet, result)
         return self._last_out
 
@@ -299,6 +313,12 @@ class WalkingController:
 
     def feedback(self, meas: Measurement) -> None:
         """Hand the latest measurement to the stabilizer (no-op when it is off)."""
+        if self.deflection is not None and self._last_out is not None:
+            p = self._last_out.pattern
+            fz = np.asarray(meas.normal_force, dtype=float).copy()
+            fz[~(fz > 0.05 * self.robot.mass * 9.81)] = 0.0  # a swinging foot's own inertia
+            acc = self.gains.params.omega ** 2 * (p.com_in_world - p.zmp_in_world)
+            self.deflection.observe(fz, meas.foot_zmp_in_world, acc)
         if self.landing is not None and meas.base_orientation_in_world is not None:
             from hrpstop.control.stabilizer import base_roll_pitch
 

@@ -54,6 +54,8 @@ class Simulator:
         fall: Fall criteria.
         model: A scene model of this robot to use instead of the default scene
             (e.g. with obstacles or sensors added); it must hold the same robot.
+        interpolate: Ramp the joint references linearly over each control period
+            (first-order hold) instead of holding each for the whole period.
     """
 
     def __init__(
@@ -62,8 +64,11 @@ class Simulator:
         control_dt: float = CONTROL_DT,
         fall: FallCriteria | None = None,
         model: mujoco.MjModel | None = None,
+        interpolate: bool = True,
     ) -> None:
         self.robot = robot
+        self.interpolate = interpolate
+        self._last_refs: np.ndarray | None = None
         self.model = loading.mujoco_model(robot) if model is None else model
         self.data = mujoco.MjData(self.model)
         self.mapping = loading.joint_mapping(robot)
@@ -129,6 +134,7 @@ class Simulator:
         self.data.qvel[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
         self.data.ctrl[:] = self.joint_angles()
+        self._last_refs = None
 
     def joint_angles(self) -> np.ndarray:
         """Measured actuated joint angles in ``robot.joint_names`` order [rad]."""
@@ -148,10 +154,25 @@ class Simulator:
             raise SimulationError(
                 f"joint references must be {self.model.nu} finite angles; got shape {refs.shape}"
             )
+        feed = 0.0
         if joint_velocity_refs is not None:
-            refs = refs + self._kv_over_kp * np.asarray(joint_velocity_refs, dtype=float)
-        self.data.ctrl[:] = refs
-        mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+            feed = self._kv_over_kp * np.asarray(joint_velocity_refs, dtype=float)
+        if not self.interpolate or self._last_refs is None:
+            self.data.ctrl[:] = refs + feed
+            mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+        else:
+            # First-order hold: the reference moves from the last one to the new one over
+            # the period, instead of jumping at its start. With the jump (zero-order hold)
+            # a stiff servo sees a sawtooth error of amplitude q̇ · control_dt each period,
+            # which on kairo's legs (kp 30000) makes the ground force swing between about
+            # 650 N and 250 N within every 5 ms (and the end-of-period F/T sample reads
+            # the low end).
+            last = self._last_refs
+            n = self.n_substeps
+            for i in range(1, n + 1):
+                self.data.ctrl[:] = last + (refs - last) * (i / n) + feed
+                mujoco.mj_step(self.model, self.data)
+        self._last_refs = refs.copy()
         if not np.all(np.isfinite(self.data.qacc)):
             raise SimulationError(f"the physics diverged at t={self.data.time:.3f} s")
 
@@ -286,15 +307,20 @@ class Simulator:
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
         state = np.empty(mujoco.mj_stateSize(self.model, spec))
         mujoco.mj_getState(self.model, self.data, state, spec)
-        return state
+        # The interpolation's starting reference is part of the state too (NaN: none).
+        last = np.full(self.model.nu, np.nan) if self._last_refs is None else self._last_refs
+        return np.concatenate([state, last])
 
     def restore(self, state: np.ndarray) -> None:
         """Return to a :meth:`snapshot`; the physics continues exactly as it would have."""
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
-        if state.shape != (mujoco.mj_stateSize(self.model, spec),):
+        size = mujoco.mj_stateSize(self.model, spec)
+        if state.shape != (size + self.model.nu,):
             raise SimulationError(
                 f"snapshot of shape {state.shape} does not fit this model "
-                f"({mujoco.mj_stateSize(self.model, spec)} values)"
+                f"({size + self.model.nu} values)"
             )
-        mujoco.mj_setState(self.model, self.data, state, spec)
+        mujoco.mj_setState(self.model, self.data, state[:size], spec)
+        last = state[size:]
+        self._last_refs = None if np.isnan(last).any() else last.copy()
         mujoco.mj_forward(self.model, self.data)

@@ -1,0 +1,116 @@
+r"""Servo-deflection compensation: joint references that account for the load.
+
+A position servo holds a joint torque :math:`\tau` only with an error
+:math:`\tau / k_p`. Under the robot's weight kairo's leg servos (30000 N m/rad)
+deflect by a few mrad each; summed along the support leg the waist leans back
+about 8 mrad and sags in single support, so the swing foot, carried by the
+leaning body, lands toe-up and early. The compensation adds the expected
+deflection to each joint reference,
+
+.. math:: q^{ref} = q^{IK} + \tau / k_p, \qquad
+          \tau = g(q) - \sum_i J_i(q)^\top w_i,
+
+with :math:`g` the generalized gravity of the IK's model at its configuration
+and :math:`w_i` the wrench of the ground on foot :math:`i` about its sole frame,
+world axes: the measured vertical force at the measured CoP (low-pass filtered),
+and the horizontal force that the reference CoM acceleration needs, shared as
+the vertical force is. Only the actuated joints' rows are used.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from hrpstop.errors import check_positive
+
+__all__ = ["DeflectionCompensation", "DeflectionParams"]
+
+
+@dataclass(frozen=True)
+class DeflectionParams:
+    """Parameters of the servo-deflection compensation."""
+
+    gain: float = 1.0  # [1] fraction of the expected deflection added
+    force_filter: float = 0.02  # [s] low-pass time constant of the measured feet forces
+    max_offset: float = 0.03  # [rad] per joint
+
+    def __post_init__(self) -> None:
+        for key in ("gain", "force_filter", "max_offset"):
+            check_positive(key, getattr(self, key))
+
+
+class DeflectionCompensation:
+    """Per-tick joint-reference offsets from the expected joint torques.
+
+    Args:
+        model: Pinocchio model of the robot (the IK's).
+        joint_v: Velocity index of each actuated joint, in ``robot.joint_names`` order.
+        stiffness: Servo kp of each actuated joint [N m] / [rad].
+        sole_frames: Pinocchio frame id of each sole, left then right.
+        dt: Control period [s].
+        params: Parameters.
+        data: Pinocchio data to compute in (e.g. the IK's, which it recomputes anyway).
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        joint_v: np.ndarray,
+        stiffness: np.ndarray,
+        sole_frames: tuple[int, int],
+        dt: float,
+        params: DeflectionParams | None = None,
+        data: pin.Data | None = None,
+    ) -> None:
+        self.model = model
+        self.data = model.createData() if data is None else data  # scratch, recomputed
+        self.joint_v = np.asarray(joint_v)
+        self.stiffness = np.asarray(stiffness, dtype=float)
+        self.sole_frames = sole_frames
+        self.dt = dt
+        self.params = DeflectionParams() if params is None else params
+        self.mass = float(sum(inertia.mass for inertia in model.inertias))
+        self.force = None  # (2, 3) filtered ground force per foot, world [N]
+        self.cop = np.zeros((2, 2))  # filtered CoP per foot, world [m]
+
+    def observe(
+        self, normal_force: np.ndarray, foot_cop: np.ndarray, com_acc_xy: np.ndarray
+    ) -> None:
+        """Filter this tick's measured vertical forces (2,) [N] and foot CoPs (2, 2) [m]."""
+        fz = np.clip(np.nan_to_num(np.asarray(normal_force, dtype=float)), 0.0, None)
+        total = max(float(fz.sum()), 1e-9)
+        force = np.zeros((2, 3))
+        force[:, 2] = fz
+        force[:, :2] = (fz / total)[:, None] * (self.mass * np.asarray(com_acc_xy))[None, :]
+        a = min(1.0, self.dt / self.params.force_filter)
+        if self.force is None:
+            self.force = force
+        else:
+            self.force = (1 - a) * self.force + a * force
+        for k in range(2):
+            if np.all(np.isfinite(foot_cop[k])) and fz[k] > 0:
+                self.cop[k] = (1 - a) * self.cop[k] + a * np.asarray(foot_cop[k])
+
+    def offsets(self, q: np.ndarray) -> np.ndarray:
+        """Joint-reference offsets [rad] at configuration ``q``, actuated joints' order."""
+        if self.force is None:
+            return np.zeros(self.joint_v.size)
+        model, data = self.model, self.data
+        tau = pin.computeGeneralizedGravity(model, data, q).copy()
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        for k, frame in enumerate(self.sole_frames):
+            f = self.force[k]
+            if f[2] <= 0:
+                continue
+            origin = data.oMf[frame].translation
+            arm = np.array([self.cop[k][0] - origin[0], self.cop[k][1] - origin[1], 0.0])
+            wrench = np.concatenate([f, np.cross(arm, f)])
+            jac = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
+            tau -= jac.T @ wrench
+        p = self.params
+        off = p.gain * tau[self.joint_v] / self.stiffness
+        return np.clip(off, -p.max_offset, p.max_offset)
