@@ -48,7 +48,7 @@ class WalkingConfig:
     stabilizer: bool = True  # close the force-split loop (and optional DCM / ankle loops)
     stabilizer_gains: object | None = None  # control.stabilizer.StabilizerGains; None: defaults
     landing: bool = True  # swing foot compensates the measured waist lean (control.landing)
-    deflection: bool = True  # joint references add the expected servo deflection
+    deflection: bool = False  # joint references add the expected servo deflection (measured worse)
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)
