@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hrpstop.errors import check_positive
+from hrpstop.errors import ConfigError, check_positive
 
-__all__ = ["LandingCompensation", "LandingParams"]
+__all__ = ["LandingCompensation", "LandingParams", "TouchdownParams", "TouchdownTiming"]
 
 
 @dataclass(frozen=True)
@@ -103,3 +103,103 @@ class LandingCompensation:
         c, s_ = math.cos(pose[3]), math.sin(pose[3])
         roll_pitch = np.array([c * r[0] + s_ * r[1], -s_ * r[0] + c * r[1]])  # into the sole
         return out, roll_pitch
+
+
+@dataclass(frozen=True)
+class TouchdownParams:
+    """Parameters of the touchdown-timing adaptation of the swing height."""
+
+    landing_speed: float = 0.03  # [m/s] descent speed of the swing foot at its planned landing
+    adapt: float = 0.5  # [1] fraction of the observed height error corrected per touchdown
+    max_offset: float = 0.005  # [m] bound on the learned landing height offset
+    settle: float = 0.1  # [s] decay of the offset once the foot is down
+
+    def __post_init__(self) -> None:
+        if not self.landing_speed >= 0:
+            raise ConfigError(f"landing_speed={self.landing_speed} must be >= 0")
+        if not 0.0 <= self.adapt <= 1.0:
+            raise ConfigError(f"adapt={self.adapt}; valid: [0, 1]")
+        check_positive("max_offset", self.max_offset)
+        check_positive("settle", self.settle)
+
+
+def tau_of(t: float, t0: float, t1: float) -> float:
+    """Phase of ``t`` in [t0, t1], in [0, 1]."""
+    return min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+
+
+class TouchdownTiming:
+    r"""Swing-height offsets that make the foot reach the floor at the planned time.
+
+    The real robot stands lower than its model (the soles sink into the floor and
+    the legs give under load), so a foot following the nominal swing, which
+    approaches the floor with zero speed, touches it tens of milliseconds early
+    while its target is still about a millimetre above the floor. Two changes:
+
+    * the foot arrives with a small descent speed :math:`v`
+      (:math:`\Delta z_v = v T \tau^3 (1 - \tau)`, whose rate at :math:`\tau = 1`
+      is :math:`-v`), so that a height error :math:`e` costs only :math:`e / v`;
+    * the target is raised by a learned offset :math:`d` at the landing
+      (:math:`d\,s(\tau)`, min-jerk), and after the planned landing keeps going
+      down at :math:`v` until the F/T sensor detects the touchdown (a late
+      touchdown, at most ``max_offset`` below the floor); from then on the offset
+      decays to zero with ``settle``. At each touchdown :math:`d` moves toward the
+      target's height above the landing at that instant (an early touchdown raises
+      it, a late one lowers it).
+    """
+
+    def __init__(self, dt: float, params: TouchdownParams | None = None) -> None:
+        self.dt = dt
+        self.params = TouchdownParams() if params is None else params
+        self.offset = 0.0  # d [m]
+        self.errors: list[float] = []  # touchdown time errors [s] (actual - planned)
+        self._after: dict[str, float | None] = {"left": None, "right": None}  # [m] after t1
+        self._down = {"left": False, "right": False}  # touched down since the landing
+
+    def delta_z(
+        self, side: str, t: float, t0: float | None, t1: float | None, in_contact: bool
+    ) -> tuple[float, float]:
+        """Height offset [m] and its rate [m/s] for ``side`` at ``t``.
+
+        Args:
+            side: The foot.
+            t: Now [s].
+            t0, t1: Its current (or last) swing's planned lift-off and landing [s];
+                None when it has not swung yet.
+            in_contact: Whether the F/T sensor says the foot is in contact.
+        """
+        p = self.params
+        if t0 is None or t1 is None or t <= t0:
+            return 0.0, 0.0
+        duration = t1 - t0
+        if t < t1:
+            self._after[side] = None
+            self._down[side] = in_contact and tau_of(t, t0, t1) > 0.9
+            tau = (t - t0) / duration
+            s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
+            ds = 30.0 * tau**2 * (1.0 - tau) ** 2 / duration
+            bump = p.landing_speed * duration * tau**3 * (1.0 - tau)
+            dbump = p.landing_speed * (3.0 * tau**2 - 4.0 * tau**3)
+            return self.offset * s + bump, self.offset * ds + dbump
+        after = self._after[side]
+        if after is None:
+            after = self.offset
+        if in_contact:
+            self._down[side] = True  # latched: a bounce does not restart the descent
+        if self._down[side]:
+            after *= math.exp(-self.dt / p.settle)
+            rate = -after / p.settle
+        else:  # not down yet: keep descending, at most max_offset below the floor
+            after = max(after - p.landing_speed * self.dt, -p.max_offset)
+            rate = -p.landing_speed if after > -p.max_offset else 0.0
+        self._after[side] = after
+        return after, rate
+
+    def touchdown(self, t: float, t1: float, height: float) -> None:
+        """A touchdown at ``t`` [s] of the swing planned to land at ``t1``, its target
+        then ``height`` [m] above the landing pose.
+        """
+        self.errors.append(t - t1)
+        p = self.params
+        self.offset = float(np.clip(self.offset + p.adapt * (height - self.offset),
+                                    -p.max_offset, p.max_offset))  # fmt: skip

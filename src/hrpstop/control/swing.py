@@ -182,6 +182,22 @@ class FootTrajectory:
         """Pose (x, y, z, yaw) and its rate at ``t``."""
         return self.segment_at(t).sample(t)
 
+    def last_swing(self, t: float) -> tuple[float, float] | None:
+        """(lift-off, landing) times [s] of the latest swing begun by ``t``; None if none.
+
+        A swing re-planned in the air (a cubic segment right after a swing) counts
+        from the original lift-off.
+        """
+        i = int(np.searchsorted(self._starts, t, side="right")) - 1
+        while i >= 0 and isinstance(self._segments[i], Stance):
+            i -= 1
+        if i < 0:
+            return None
+        t1 = self._segments[i].t1
+        while i > 0 and not isinstance(self._segments[i - 1], Stance):
+            i -= 1
+        return self._segments[i].t0, t1
+
     def is_swinging(self, t: float) -> bool:
         """Whether the foot is off its rest pose at ``t``."""
         return not isinstance(self.segment_at(t), Stance)

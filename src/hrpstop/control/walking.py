@@ -18,8 +18,9 @@ import numpy as np
 import pinocchio as pin
 
 from hrpstop.constants import CONTROL_DT
+from hrpstop.control.contact import ContactHysteresis
 from hrpstop.control.deflection import DeflectionCompensation
-from hrpstop.control.landing import LandingCompensation
+from hrpstop.control.landing import LandingCompensation, TouchdownTiming
 from hrpstop.control.swing import CubicSegment, FootTrajectory
 from hrpstop.control.wholebody import FootTarget, IkGains, IkResult, WholeBodyIK, WholeBodyTargets
 from hrpstop.errors import ConfigError, check_positive
@@ -28,6 +29,8 @@ from hrpstop.pattern.generator import PatternGenerator, PatternSample
 from hrpstop.pattern.preview import PreviewGains, PreviewParams
 from hrpstop.robots.description import RobotDescription
 from hrpstop.robots.measurement import Measurement
+
+SIDES = ("left", "right")
 
 __all__ = ["TickOutput", "WalkingConfig", "WalkingController", "half_sitting_configuration"]
 
@@ -48,6 +51,7 @@ class WalkingConfig:
     stabilizer: bool = True  # close the force-split loop (and optional DCM / ankle loops)
     stabilizer_gains: object | None = None  # control.stabilizer.StabilizerGains; None: defaults
     landing: bool = True  # swing foot compensates the measured waist lean (control.landing)
+    touchdown_timing: bool = True  # learn the landing height from F/T touchdowns (landing)
     deflection: bool = False  # joint references add the expected servo deflection (measured worse)
 
     def __post_init__(self) -> None:
@@ -172,6 +176,12 @@ class WalkingController:
             )
         self._corrections: dict = {}
         self.landing = LandingCompensation(self.dt) if self.config.landing else None
+        self.touchdown = TouchdownTiming(self.dt) if self.config.touchdown_timing else None
+        weight = robot.mass * 9.81
+        self.contact = ContactHysteresis(0.10 * weight, 0.03 * weight)  # from the F/T forces
+        self.contact.state[:] = True
+        self._touchdown_seen = {"left": None, "right": None}
+        self._swing_z = {"left": 0.0, "right": 0.0}
         self.deflection = None
         if self.config.deflection:
             kp = np.array([g.kp for g in robot.servo_gains])
@@ -282,6 +292,17 @@ class WalkingController:
                 pose = pose.copy()
                 pose[2] += corr.dz
                 roll_pitch += (corr.roll, corr.pitch)
+            if self.touchdown is not None:
+                swing = traj.last_swing(t)
+                if swing is not None:
+                    dz, dz_rate = self.touchdown.delta_z(
+                        side, t, swing[0], swing[1], bool(self.contact.state[SIDES.index(side)])
+                    )
+                    if dz or dz_rate:
+                        pose, rate = pose.copy(), rate.copy()
+                        pose[2] += dz
+                        rate[2] += dz_rate
+                self._swing_z[side] = float(pose[2])  # before the lean compensation
             if self.landing is not None:
                 other = "right" if side == "left" else "left"
                 pose, extra = self.landing.correct(
@@ -313,6 +334,19 @@ class WalkingController:
 
     def feedback(self, meas: Measurement) -> None:
         """Hand the latest measurement to the stabilizer (no-op when it is off)."""
+        events = self.contact.update(meas.normal_force)
+        if self.touchdown is not None and self._last_out is not None:
+            t = self._last_out.time
+            for side, event in zip(SIDES, events, strict=True):
+                swing = self.feet[side].last_swing(t)
+                if event != "touchdown" or swing is None or self._touchdown_seen[side] == swing:
+                    continue
+                t0, t1 = swing
+                if t < t0 + 0.1 * (t1 - t0):
+                    continue  # chatter at lift-off
+                self._touchdown_seen[side] = swing
+                land_z = self.feet[side].sample(t1 + 1e-9)[0][2]
+                self.touchdown.touchdown(t, t1, self._swing_z[side] - land_z)
         if self.deflection is not None and self._last_out is not None:
             p = self._last_out.pattern
             fz = np.asarray(meas.normal_force, dtype=float).copy()
