@@ -164,8 +164,8 @@ class TouchdownTiming:
         Args:
             side: The foot.
             t: Now [s].
-            t0, t1: Its current (or last) swing's planned lift-off and landing [s];
-                None when it has not swung yet.
+            t0: Its current (or last) swing's planned lift-off [s]; None if none yet.
+            t1: That swing's planned landing [s].
             in_contact: Whether the F/T sensor says the foot is in contact.
         """
         p = self.params
@@ -196,8 +196,9 @@ class TouchdownTiming:
         return after, rate
 
     def touchdown(self, t: float, t1: float, height: float) -> None:
-        """A touchdown at ``t`` [s] of the swing planned to land at ``t1``, its target
-        then ``height`` [m] above the landing pose.
+        """Learn from a touchdown at ``t`` [s] of the swing planned to land at ``t1``.
+
+        ``height`` [m] is the foot target's height above the landing pose then.
         """
         self.errors.append(t - t1)
         p = self.params

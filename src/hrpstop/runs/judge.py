@@ -174,9 +174,10 @@ class BalanceJudge(Observer):
             if margin < r.edge_band:
                 self.edge_ticks += 1
         # Tilt and slip of loaded feet (hysteresis on "loaded").
-        floor_z = (
-            d.geom_xmat[self._floor].reshape(3, 3)[:, 2] if self._floor >= 0 else np.array([0, 0, 1.0])
-        )
+        if self._floor >= 0:
+            floor_z = d.geom_xmat[self._floor].reshape(3, 3)[:, 2]
+        else:
+            floor_z = np.array([0.0, 0.0, 1.0])
         for k in range(2):
             if self._loaded[k]:
                 self._loaded[k] = fz[k] > r.unloaded_force
