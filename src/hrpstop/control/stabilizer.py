@@ -59,9 +59,9 @@ SIDES = ("left", "right")
 class StabilizerGains:
     """Gains of the stabilizer (a loop whose gain is 0 is off)."""
 
-    dcm: float = 0.0  # k_ξ [1]: ZMP shift per DCM error (0: the split follows the reference)
-    cop: float = 0.0  # [1] foot CoP (damping) control on/off scale (1: time constant cop_time)
-    cop_time: float = 0.1  # [s] T_cop of the damping control (>= 0.05)
+    dcm: float = 2.0  # k_ξ [1]: ZMP shift per DCM error (2: DCM error decays at rate ω)
+    cop: float = 1.0  # [1] foot CoP (damping) control scale (1: time constant cop_time; 0: off)
+    cop_time: float = 0.05  # [s] T_cop of the damping control (>= 0.05)
     cop_leak: float = 0.4  # [s] time constant back to a flat sole
     cop_margin: float = 0.02  # [m] desired CoPs this far inside the sole edges
     max_tilt: float = 0.1  # [rad]

@@ -20,6 +20,7 @@ import pinocchio as pin
 from hrpstop.constants import CONTROL_DT
 from hrpstop.control.contact import ContactHysteresis
 from hrpstop.control.deflection import DeflectionCompensation
+from hrpstop.control.estimation import KinematicInertialEstimator
 from hrpstop.control.landing import LandingCompensation, TouchdownTiming
 from hrpstop.control.swing import CubicSegment, FootTrajectory
 from hrpstop.control.wholebody import FootTarget, IkGains, IkResult, WholeBodyIK, WholeBodyTargets
@@ -52,12 +53,16 @@ class WalkingConfig:
     stabilizer_gains: object | None = None  # control.stabilizer.StabilizerGains; None: defaults
     landing: bool = True  # swing foot compensates the measured waist lean (control.landing)
     touchdown_timing: bool = True  # learn the landing height from F/T touchdowns (landing)
+    ik_gains: object | None = None  # control.wholebody.IkGains when the caller gives none
+    com_source: str = "estimate"  # "estimate" (encoders + IMU + feet) or "truth" (simulator)
     deflection: bool = False  # joint references add the expected servo deflection (measured worse)
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)
         if self.preview is not None and not isinstance(self.preview, PreviewParams):
             raise ConfigError(f"preview must be PreviewParams or None, got {type(self.preview)}")
+        if self.com_source not in ("estimate", "truth"):
+            raise ConfigError(f"com_source={self.com_source!r}; valid: 'estimate', 'truth'")
         if self.lift_height > 0.3:
             raise ConfigError(f"lift_height={self.lift_height} m; valid: (0, 0.3] m")
 
@@ -144,6 +149,8 @@ class WalkingController:
     ) -> None:
         self.robot = robot
         self.config = WalkingConfig() if config is None else config
+        if ik_gains is None:
+            ik_gains = self.config.ik_gains  # type: ignore[assignment]
         self.ik = WholeBodyIK(robot, model, half_sitting_configuration(robot, model), ik_gains)
         self.plan = plan
         self.dt = self.config.control_dt
@@ -182,6 +189,7 @@ class WalkingController:
         self.contact.state[:] = True
         self._touchdown_seen = {"left": None, "right": None}
         self._swing_z = {"left": 0.0, "right": 0.0}
+        self.estimator = KinematicInertialEstimator(robot, model, self.initial_q, self.dt)
         self.deflection = None
         if self.config.deflection:
             kp = np.array([g.kp for g in robot.servo_gains])
@@ -334,6 +342,11 @@ class WalkingController:
 
     def feedback(self, meas: Measurement) -> None:
         """Hand the latest measurement to the stabilizer (no-op when it is off)."""
+        # The CoM from encoders, IMU and feet; the truth is read only for the error
+        # report, or used instead when com_source == "truth".
+        est = self.estimator.update(meas, truth=meas.com_in_world)
+        if self.config.com_source == "estimate":
+            meas = dataclasses.replace(meas, com_in_world=est)
         events = self.contact.update(meas.normal_force)
         if self.touchdown is not None and self._last_out is not None:
             t = self._last_out.time

@@ -24,7 +24,8 @@ class Measurement:
     in_contact: np.ndarray  # (2,) bool, left and right sole
     support_polygon_in_world: np.ndarray  # (M, 2) counter-clockwise [m]
     support_margin: float  # signed distance of the ZMP inside the polygon [m]
-    com_in_world: np.ndarray  # (3,) [m]
+    com_in_world: np.ndarray  # (3,) [m] the simulator's truth (the judge's; the controller
+    # estimates its own unless WalkingConfig.com_source == "truth")
     base_position_in_world: np.ndarray  # (3,) [m]
     base_tilt: float  # [rad]
     fell: bool
@@ -32,3 +33,4 @@ class Measurement:
     # The IMU on the waist (None when the source has none, e.g. hand-built test data).
     base_orientation_in_world: np.ndarray | None = None  # (4,) quaternion, wxyz order
     base_angular_velocity_in_base: np.ndarray | None = None  # (3,) gyro [rad/s]
+    joint_angles: np.ndarray | None = None  # encoders, robot.joint_names order [rad]

@@ -138,6 +138,7 @@ class BalanceJudge(Observer):
         self.max_rest_speed: float | None = None
         self.last_time = 0.0
         self._plan = loop.session.controller.plan
+        self._controller = loop.session.controller
         self._started = True
 
     # ---- per tick ------------------------------------------------------------------------
@@ -278,6 +279,10 @@ class BalanceJudge(Observer):
                 f"not at rest {r.rest_delay:g} s after the reference ended "
                 f"(CoM speed {self.max_rest_speed:.3f} m/s)"
             )
+        est = getattr(self._controller, "estimator", None)
+        if est is not None and est.error_count:
+            out["com_estimation_error_rms"] = math.sqrt(est.error_sq_sum / est.error_count)
+            out["com_estimation_error_max"] = est.max_error
         out["failed"] = bool(reasons)
         out["failure_reason"] = "; ".join(reasons) if reasons else None
         out["failure_rules"] = asdict(r)

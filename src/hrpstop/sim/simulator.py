@@ -299,6 +299,7 @@ class Simulator:
             fall_reason=reason,
             base_orientation_in_world=d.xquat[self._base_body].copy(),  # wxyz (MuJoCo's order)
             base_angular_velocity_in_base=self._gyro(),
+            joint_angles=self.joint_angles(),
         )
 
     # ---- snapshots (sweeps restart trials from a saved tick) -----------------------------
