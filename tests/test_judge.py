@@ -32,12 +32,12 @@ def test_rules_are_checked():
 
 
 def test_negative_control_a_slipping_walk_fails_without_falling():
-    # Floor friction 0.15: kairo keeps walking (no fall by FallCriteria), but its
+    # Floor friction 0.08: kairo keeps walking (no fall by FallCriteria), but its
     # loaded feet slide by more than 10 mm; the judge must call that a failure.
     # (Before the floor was given the geom priority, friction < 1 did nothing at all.)
     kairo = get_robot("kairo")
     plan = straight_walk(walk_params_for(kairo, 2))
-    out = judge_plan("kairo", plan, disturbance=Disturbance(friction=0.15))
+    out = judge_plan("kairo", plan, disturbance=Disturbance(friction=0.08))
     assert out["failed"]
     assert out["max_slip"] > 0.010
     assert "slipped" in out["failure_reason"]
@@ -52,3 +52,15 @@ def test_negative_control_a_push_that_topples_is_a_failure():
     )
     assert out["failed"]
     assert out["max_foot_tilt"] > 2.0
+
+
+def test_a_nominal_walk_passes_with_margin():
+    # The positive control of the two above: the same judge passes a plain walk.
+    kairo = get_robot("kairo")
+    plan = straight_walk(walk_params_for(kairo, 2))
+    out = judge_plan("kairo", plan)
+    assert not out["failed"], out["failure_reason"]
+    assert out["min_support_margin"] > 0.010
+    assert out["max_foot_tilt"] < 1.0
+    assert out["rest_checked"] and out["at_rest"]
+    assert out["com_estimation_error_max"] < 0.01

@@ -73,8 +73,19 @@ class KinematicInertialEstimator:
         self.max_error = 0.0  # horizontal [m]
         self._started = False
 
-    def update(self, meas: Measurement, truth: np.ndarray | None = None) -> np.ndarray:
-        """Estimate the CoM (3,) [m] from ``meas``; ``truth`` only fills :attr:`error`."""
+    def update(
+        self,
+        meas: Measurement,
+        truth: np.ndarray | None = None,
+        feet_targets: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Estimate the CoM (3,) [m] from ``meas``; ``truth`` only fills :attr:`error`.
+
+        With ``feet_targets`` (2, 3) [m] (the planned sole positions, left then
+        right), a foot in the air is anchored at its target rather than at its
+        estimated position: the estimate is then relative to the footholds of the
+        plan, and does not accumulate the kinematic error of each landing.
+        """
         if meas.joint_angles is None or meas.base_orientation_in_world is None:
             raise ConfigError("the CoM estimator needs joint_angles and the IMU orientation")
         q = self.q
@@ -95,7 +106,7 @@ class KinematicInertialEstimator:
             base = self._base if self._started else np.zeros(3)
         for k in range(2):
             if not loaded[k]:
-                self.anchor[k] = feet[k] + base
+                self.anchor[k] = feet[k] + base if feet_targets is None else feet_targets[k]
         self._base = base
         q[:3] = base
         com = pin.centerOfMass(self.model, self.data, q).copy()

@@ -55,6 +55,7 @@ class WalkingConfig:
     touchdown_timing: bool = True  # learn the landing height from F/T touchdowns (landing)
     ik_gains: object | None = None  # control.wholebody.IkGains when the caller gives none
     com_source: str = "estimate"  # "estimate" (encoders + IMU + feet) or "truth" (simulator)
+    anchor_on_plan: bool = True  # the estimator anchors landed feet at their planned poses
     deflection: bool = False  # joint references add the expected servo deflection (measured worse)
 
     def __post_init__(self) -> None:
@@ -344,7 +345,10 @@ class WalkingController:
         """Hand the latest measurement to the stabilizer (no-op when it is off)."""
         # The CoM from encoders, IMU and feet; the truth is read only for the error
         # report, or used instead when com_source == "truth".
-        est = self.estimator.update(meas, truth=meas.com_in_world)
+        targets = None
+        if self._last_out is not None and self.config.anchor_on_plan:
+            targets = np.stack([self._last_out.feet[s].pose_xyz_yaw[:3] for s in SIDES])
+        est = self.estimator.update(meas, truth=meas.com_in_world, feet_targets=targets)
         if self.config.com_source == "estimate":
             meas = dataclasses.replace(meas, com_in_world=est)
         events = self.contact.update(meas.normal_force)
