@@ -39,6 +39,8 @@ class KinematicInertialEstimator:
         q0: Configuration the robot starts at (its feet on the floor where it stands).
         dt: Control period [s].
         velocity_filter: Low-pass factor of the finite-difference CoM velocity, (0, 1].
+        data: Pinocchio data to compute in (e.g. the IK's, which it recomputes before
+            each use; sharing it keeps controller snapshots cheap).
     """
 
     def __init__(
@@ -48,11 +50,12 @@ class KinematicInertialEstimator:
         q0: np.ndarray,
         dt: float,
         velocity_filter: float = 0.2,
+        data: pin.Data | None = None,
     ) -> None:
         if not 0.0 < velocity_filter <= 1.0:
             raise ConfigError(f"velocity_filter={velocity_filter}; valid: (0, 1]")
         self.model = model
-        self.data = model.createData()
+        self.data = model.createData() if data is None else data
         self.dt = dt
         self.alpha = velocity_filter
         self._joint_q = np.array(

@@ -190,7 +190,9 @@ class WalkingController:
         self.contact.state[:] = True
         self._touchdown_seen = {"left": None, "right": None}
         self._swing_z = {"left": 0.0, "right": 0.0}
-        self.estimator = KinematicInertialEstimator(robot, model, self.initial_q, self.dt)
+        self.estimator = KinematicInertialEstimator(
+            robot, model, self.initial_q, self.dt, data=self.ik.data
+        )
         self.deflection = None
         if self.config.deflection:
             kp = np.array([g.kp for g in robot.servo_gains])
