@@ -10,6 +10,7 @@ cubic spline that keeps its position and velocity continuous.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 
@@ -17,6 +18,10 @@ import numpy as np
 import pinocchio as pin
 
 from hrpstop.constants import CONTROL_DT
+from hrpstop.control.contact import ContactHysteresis
+from hrpstop.control.deflection import DeflectionCompensation
+from hrpstop.control.estimation import KinematicInertialEstimator
+from hrpstop.control.landing import LandingCompensation, TouchdownTiming
 from hrpstop.control.swing import CubicSegment, FootTrajectory
 from hrpstop.control.wholebody import FootTarget, IkGains, IkResult, WholeBodyIK, WholeBodyTargets
 from hrpstop.errors import ConfigError, check_positive
@@ -25,6 +30,8 @@ from hrpstop.pattern.generator import PatternGenerator, PatternSample
 from hrpstop.pattern.preview import PreviewGains, PreviewParams
 from hrpstop.robots.description import RobotDescription
 from hrpstop.robots.measurement import Measurement
+
+SIDES = ("left", "right")
 
 __all__ = ["TickOutput", "WalkingConfig", "WalkingController", "half_sitting_configuration"]
 
@@ -44,11 +51,19 @@ class WalkingConfig:
     preview: PreviewParams | None = None  # None: the defaults at the robot's CoM height
     stabilizer: bool = True  # close the force-split loop (and optional DCM / ankle loops)
     stabilizer_gains: object | None = None  # control.stabilizer.StabilizerGains; None: defaults
+    landing: bool = True  # swing foot compensates the measured waist lean (control.landing)
+    touchdown_timing: bool = True  # learn the landing height from F/T touchdowns (landing)
+    ik_gains: object | None = None  # control.wholebody.IkGains when the caller gives none
+    com_source: str = "estimate"  # "estimate" (encoders + IMU + feet) or "truth" (simulator)
+    anchor_on_plan: bool = True  # the estimator anchors landed feet at their planned poses
+    deflection: bool = False  # joint references add the expected servo deflection (measured worse)
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)
         if self.preview is not None and not isinstance(self.preview, PreviewParams):
             raise ConfigError(f"preview must be PreviewParams or None, got {type(self.preview)}")
+        if self.com_source not in ("estimate", "truth"):
+            raise ConfigError(f"com_source={self.com_source!r}; valid: 'estimate', 'truth'")
         if self.lift_height > 0.3:
             raise ConfigError(f"lift_height={self.lift_height} m; valid: (0, 0.3] m")
 
@@ -98,6 +113,13 @@ def _pose4(pose: FootPose, z: float = 0.0) -> np.ndarray:
     return np.array([pose.x, pose.y, z, pose.yaw])
 
 
+def ankle_stiffness(robot: RobotDescription, model: pin.Model) -> float:
+    """Servo stiffness of the joint that carries the left sole (the ankle roll) [N m] / [rad]."""
+    joint = model.frames[model.getFrameId(robot.feet[0].sole_site)].parentJoint
+    gains = dict(zip(robot.joint_names, robot.servo_gains, strict=True))
+    return float(gains[model.names[joint]].kp)
+
+
 def half_sitting_configuration(robot: RobotDescription, model: pin.Model) -> np.ndarray:
     """Pinocchio configuration at half-sitting, waist upright at ``robot.base_height``."""
     q = pin.neutral(model)
@@ -128,6 +150,8 @@ class WalkingController:
     ) -> None:
         self.robot = robot
         self.config = WalkingConfig() if config is None else config
+        if ik_gains is None:
+            ik_gains = self.config.ik_gains  # type: ignore[assignment]
         self.ik = WholeBodyIK(robot, model, half_sitting_configuration(robot, model), ik_gains)
         self.plan = plan
         self.dt = self.config.control_dt
@@ -156,9 +180,27 @@ class WalkingController:
 
             self.stabilizer = Stabilizer(
                 robot.sole, self.gains.params.omega, robot.mass, self.dt,
-                self.config.stabilizer_gains,
+                self.config.stabilizer_gains, ankle_stiffness=ankle_stiffness(robot, model),
             )
         self._corrections: dict = {}
+        self.landing = LandingCompensation(self.dt) if self.config.landing else None
+        self.touchdown = TouchdownTiming(self.dt) if self.config.touchdown_timing else None
+        weight = robot.mass * 9.81
+        self.contact = ContactHysteresis(0.10 * weight, 0.03 * weight)  # from the F/T forces
+        self.contact.state[:] = True
+        self._touchdown_seen = {"left": None, "right": None}
+        self._swing_z = {"left": 0.0, "right": 0.0}
+        self.estimator = KinematicInertialEstimator(
+            robot, model, self.initial_q, self.dt, data=self.ik.data
+        )
+        self.deflection = None
+        if self.config.deflection:
+            kp = np.array([g.kp for g in robot.servo_gains])
+            joint_v = np.array([model.joints[model.getJointId(n)].idx_v for n in robot.joint_names])
+            frames = tuple(model.getFrameId(f.sole_site) for f in robot.feet)
+            self.deflection = DeflectionCompensation(
+                model, joint_v, kp, frames, self.dt, data=self.ik.data
+            )
         self._last_out: TickOutput | None = None
         self._leg_columns = {}
         vel = dict(zip(robot.joint_names, robot.velocity_limits, strict=True))
@@ -252,13 +294,34 @@ class WalkingController:
         sample = self.generator.step()
         t = sample.time
         feet = {}
+        sampled = {side: traj.sample(t) for side, traj in self.feet.items()}
         for side, traj in self.feet.items():
-            pose, rate = traj.sample(t)
+            pose, rate = sampled[side]
             corr = self._corrections.get(side)
+            roll_pitch = np.zeros(2)
             if corr is not None:
                 pose = pose.copy()
                 pose[2] += corr.dz
-                feet[side] = FootTarget(pose, rate, (corr.roll, corr.pitch))
+                roll_pitch += (corr.roll, corr.pitch)
+            if self.touchdown is not None:
+                swing = traj.last_swing(t)
+                if swing is not None:
+                    dz, dz_rate = self.touchdown.delta_z(
+                        side, t, swing[0], swing[1], bool(self.contact.state[SIDES.index(side)])
+                    )
+                    if dz or dz_rate:
+                        pose, rate = pose.copy(), rate.copy()
+                        pose[2] += dz
+                        rate[2] += dz_rate
+                self._swing_z[side] = float(pose[2])  # before the lean compensation
+            if self.landing is not None:
+                other = "right" if side == "left" else "left"
+                pose, extra = self.landing.correct(
+                    side, self._swing_phase(side, t), pose, sampled[other][0][:3]
+                )
+                roll_pitch += extra
+            if roll_pitch.any():
+                feet[side] = FootTarget(pose, rate, (float(roll_pitch[0]), float(roll_pitch[1])))
             else:
                 feet[side] = FootTarget(pose, rate)
         com = np.array([sample.com_in_world[0], sample.com_in_world[1], self.com_height])
@@ -266,11 +329,53 @@ class WalkingController:
         yaw = 0.5 * (feet["left"].pose_xyz_yaw[3] + feet["right"].pose_xyz_yaw[3])
         targets = WholeBodyTargets(com, com_vel, feet, yaw)
         result = self.ik.solve(targets, self.dt)
+        if self.deflection is not None:
+            offsets = self.deflection.offsets(result.q)
+            result = dataclasses.replace(result, joint_angles=result.joint_angles + offsets)
         self._last_out = TickOutput(t, sample, com, feet, result)
         return self._last_out
 
+    def _swing_phase(self, side: str, t: float) -> float | None:
+        """Progress in [0, 1] of ``side``'s swing at ``t``; None when the foot stands."""
+        seg = self.feet[side].segment_at(t)
+        t0, t1 = getattr(seg, "t0", None), getattr(seg, "t1", None)
+        if t0 is None or t1 is None or not t1 > t0:
+            return None
+        return min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+
     def feedback(self, meas: Measurement) -> None:
         """Hand the latest measurement to the stabilizer (no-op when it is off)."""
+        # The CoM from encoders, IMU and feet; the truth is read only for the error
+        # report, or used instead when com_source == "truth".
+        targets = None
+        if self._last_out is not None and self.config.anchor_on_plan:
+            targets = np.stack([self._last_out.feet[s].pose_xyz_yaw[:3] for s in SIDES])
+        est = self.estimator.update(meas, truth=meas.com_in_world, feet_targets=targets)
+        if self.config.com_source == "estimate":
+            meas = dataclasses.replace(meas, com_in_world=est)
+        events = self.contact.update(meas.normal_force)
+        if self.touchdown is not None and self._last_out is not None:
+            t = self._last_out.time
+            for side, event in zip(SIDES, events, strict=True):
+                swing = self.feet[side].last_swing(t)
+                if event != "touchdown" or swing is None or self._touchdown_seen[side] == swing:
+                    continue
+                t0, t1 = swing
+                if t < t0 + 0.1 * (t1 - t0):
+                    continue  # chatter at lift-off
+                self._touchdown_seen[side] = swing
+                land_z = self.feet[side].sample(t1 + 1e-9)[0][2]
+                self.touchdown.touchdown(t, t1, self._swing_z[side] - land_z)
+        if self.deflection is not None and self._last_out is not None:
+            p = self._last_out.pattern
+            fz = np.asarray(meas.normal_force, dtype=float).copy()
+            fz[~(fz > 0.05 * self.robot.mass * 9.81)] = 0.0  # a swinging foot's own inertia
+            acc = self.gains.params.omega ** 2 * (p.com_in_world - p.zmp_in_world)
+            self.deflection.observe(fz, meas.foot_zmp_in_world, acc)
+        if self.landing is not None and meas.base_orientation_in_world is not None:
+            from hrpstop.control.stabilizer import base_roll_pitch
+
+            self.landing.observe(base_roll_pitch(meas.base_orientation_in_world))
         if self.stabilizer is None or self._last_out is None:
             return
         out = self._last_out
