@@ -40,6 +40,11 @@ REFERENCE = "map3d"
 TC_BINS = 4  # [1] bins of the command time over single support
 
 
+
+def _failed(result: dict[str, Any]) -> bool:
+    """A method's trial failed by the balance rule (lines written before it: it fell)."""
+    return bool(result.get("failed", result["fell"]))
+
 def push_edges(cfg: Any, bins: int) -> list[float]:
     """Bin edges [N s] over the spec's push range (one bin for a constant push)."""
     dist = cfg.spec.get("push")
@@ -81,13 +86,13 @@ def summarize(lines: list[dict], cfg: Any, bins: int = 6) -> dict[str, Any]:
         "success": "no fall from the command to the end of the stop run",
         "push_edges": edges,
     }
-    ok = {m: [not ln["results"][m]["fell"] for ln in valid] for m in methods}
+    ok = {m: [not _failed(ln["results"][m]) for ln in valid] for m in methods}
     out["methods"] = {}
     for m in methods:
         res = [ln["results"][m] for ln in valid]
         out["methods"][m] = dict(
             _rate(ok[m]),
-            stopped=_rate([not r["fell"] and r["at_rest"] for r in res]),
+            stopped=_rate([not _failed(r) and r["at_rest"] for r in res]),
             simulated=sum(r["shared_with"] is None for r in res),
         )
 
@@ -96,7 +101,7 @@ def summarize(lines: list[dict], cfg: Any, bins: int = 6) -> dict[str, Any]:
         for m in methods:
             res[m] = []
             for label in labels:
-                sel = [not ln["results"][m]["fell"] for ln in valid if group(ln) == label]
+                sel = [not _failed(ln["results"][m]) for ln in valid if group(ln) == label]
                 res[m].append(dict(_rate(sel), group=label))
         return res
 
@@ -113,7 +118,7 @@ def summarize(lines: list[dict], cfg: Any, bins: int = 6) -> dict[str, Any]:
     single = [ln for ln in valid if ln["results"][methods[0]]["phase"] == "single"]
     out["single_support_by_push"] = {
         m: [
-            dict(_rate([not ln["results"][m]["fell"] for ln in single
+            dict(_rate([not _failed(ln["results"][m]) for ln in single
                         if _bin(ln["disturbance"]["push"], edges) == b]),
                  push=[edges[b], edges[b + 1]])
             for b in bin_labels
@@ -141,7 +146,7 @@ def summarize(lines: list[dict], cfg: Any, bins: int = 6) -> dict[str, Any]:
     travel = {}
     for m in methods:
         t = [ln["results"][m]["com_travel_after_command"] for ln in single
-             if not ln["results"][m]["fell"]]  # fmt: skip
+             if not _failed(ln["results"][m])]  # fmt: skip
         t = [x for x in t if x is not None]
         travel[m] = {"single_support_survivors": len(t),
                      "travel_mean": float(np.mean(t)) if t else None}  # fmt: skip
@@ -171,8 +176,8 @@ def _paired(
         c = {"both_survive": 0, "only_map3d_survives": 0, f"only_{other}_survives": 0,
              "both_fall": 0}  # fmt: skip
         for ln in sel:
-            a = not ln["results"][REFERENCE]["fell"]
-            b = not ln["results"][other]["fell"]
+            a = not _failed(ln["results"][REFERENCE])
+            b = not _failed(ln["results"][other])
             if a and b:
                 c["both_survive"] += 1
             elif a:

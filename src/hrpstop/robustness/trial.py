@@ -68,8 +68,9 @@ def _clean(v: Any) -> Any:
 # The keys of each method's result in a trial's line, taken from TrialResult.to_row().
 _RESULT_KEYS = (
     "phase", "step", "tc", "rule", "s1", "ts1", "landing_soon", "speed_ratio", "fell",
-    "fall_reason", "at_rest", "com_travel_after_command", "time_to_rest", "max_zmp_error",
-    "min_support_margin", "steps_after_command", "push_applied",
+    "fall_reason", "failed", "failure_reason", "at_rest", "com_travel_after_command",
+    "time_to_rest", "max_zmp_error", "min_support_margin", "edge_time", "max_foot_tilt",
+    "max_slip", "zmp_error_rms", "touchdown_error", "steps_after_command", "push_applied",
 )  # fmt: skip
 
 
@@ -126,6 +127,7 @@ def run_trial(cfg: MonteCarloConfig, index: int) -> dict[str, Any]:
             mine = dataclasses.replace(
                 TrialResult.of(trial.robot.name, name, first, result.metrics),
                 push_applied=result.push_applied,
+                balance=result.balance,
             )
             line["results"][name] = _method_result(mine, owner)
             continue

@@ -7,11 +7,24 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from hrpstop.runs.stop_run import StopMetrics
+from hrpstop.runs.stop_run import MAX_AFTER_END, StopMetrics
 from hrpstop.sim.disturbances import DisturbanceState
 from hrpstop.stopping.controller import StopOutcome
 
-__all__ = ["TrialResult"]
+__all__ = ["BALANCE_KEYS", "TrialResult"]
+
+#: The balance judge's figures a row carries (``min_support_margin`` replaces the
+#: simulator-polygon margin of :class:`StopMetrics`: it is against the hull of the soles
+#: bearing load).
+BALANCE_KEYS = (
+    "min_support_margin",
+    "edge_time",
+    "max_foot_tilt",
+    "max_slip",
+    "zmp_error_rms",
+    "touchdown_error",
+    "com_estimation_error_rms",
+)
 
 
 @dataclass(frozen=True)
@@ -41,6 +54,8 @@ class TrialResult:
         push_applied: Impulse actually applied at the waist [N s] (less than asked
             when the run ended first).
         ending: The stop ending that followed the modified step (``close``, ``direct``).
+        balance: The balance judge's summary of the run
+            (:meth:`hrpstop.runs.judge.BalanceJudge.summary`).
     """
 
     robot: str
@@ -63,6 +78,7 @@ class TrialResult:
     disturbance: dict[str, Any] | None = None
     push_applied: float | None = None
     ending: str | None = None
+    balance: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def of(
@@ -73,6 +89,7 @@ class TrialResult:
         metrics: StopMetrics,
         *,
         ending: str | None = None,
+        balance: dict[str, Any] | None = None,
         disturbance: DisturbanceState | None = None,
         obstacle: dict[str, Any] | None = None,
         rrd: str | None = None,
@@ -102,6 +119,7 @@ class TrialResult:
             disturbance=None if disturbance is None else disturbance.d.to_dict(),
             push_applied=None if disturbance is None else float(disturbance.pushed),
             ending=ending,
+            balance={} if balance is None else dict(balance),
         )
 
     def to_row(self) -> dict[str, Any]:
@@ -112,6 +130,26 @@ class TrialResult:
         """
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         out.pop("metrics")
+        out.pop("balance")
         out["decision_rule"] = self.rule
         out.update(dataclasses.asdict(self.metrics))
+        out.update({k: v for k, v in self.balance.items() if k in BALANCE_KEYS})
+        out["failed"], out["failure_reason"] = self.failure()
         return out
+
+    def failure(self) -> tuple[bool, str | None]:
+        """Whether the trial failed, and why (the balance judge's rule, or no rest in time).
+
+        A stop run ends at rest or :data:`~hrpstop.runs.stop_run.MAX_AFTER_END` (the
+        rule's rest delay) after its reference ends; one that was not at rest then
+        has failed.
+        """
+        reasons = []
+        if self.balance.get("failure_reason"):
+            reasons.append(self.balance["failure_reason"])
+        elif self.metrics.fell:
+            reasons.append(f"fall: {self.metrics.fall_reason}")
+        m = self.metrics
+        if m.commanded and not m.fell and not m.at_rest:
+            reasons.append(f"not at rest {MAX_AFTER_END:g} s after the reference ended")
+        return bool(reasons), "; ".join(reasons) or None

@@ -20,6 +20,7 @@ import numpy as np
 
 from hrpstop.control.walking import TickOutput
 from hrpstop.robots.measurement import Measurement
+from hrpstop.runs.judge import BalanceJudge, FailureRules
 from hrpstop.runs.loop import FallJudge, Loop, Observer
 from hrpstop.runs.session import Session
 from hrpstop.runs.trace import Trace, TraceObserver
@@ -37,7 +38,9 @@ __all__ = [
 
 REST_SPEED = 0.01  # [m/s] measured CoM speed (horizontal) below which the robot is at rest
 REST_HOLD = 0.2  # [s] it must stay below that this long after the reference came to rest
-MAX_AFTER_END = 2.0  # [s] longest run after the reference came to rest
+# [s] longest run after the reference came to rest: the failure rule's rest delay (a
+# robot not at rest by then has failed).
+MAX_AFTER_END = FailureRules().rest_delay
 
 Trigger = Callable[[Session, TickOutput, Measurement], bool]
 
@@ -86,6 +89,7 @@ class StopRun:
     metrics: StopMetrics
     trace: Trace
     events: list[tuple[float, str]] = field(default_factory=list)
+    balance: dict = field(default_factory=dict)  # BalanceJudge.summary() of the run
 
 
 class StopCommander(Observer):
@@ -171,15 +175,20 @@ def run_stop(
         trigger: Fires the command (checked after every tick); None commands at once.
         timeout: Latest plan-clock time [s] to wait for the trigger.
         observers: More observers (a recorder, hooks), called after the trace and
-            before the fall judge and the commander.
+            before the balance judge, the fall judge and the commander.
+
+    The balance judge (:class:`hrpstop.runs.judge.BalanceJudge`) sees the whole run,
+    from its first tick (a trial from standing: the walk too; a sweep's trial: from
+    the command).
         s1_request: Wished foothold of the command [m].
         record_trace: Keep the per-tick trace of the whole run (metrics need the
             ticks after the command only, which are always kept).
     """
     tracer = TraceObserver(record=record_trace)
+    balance = BalanceJudge()
     judge = FallJudge()
     commander = StopCommander(stopper, trigger, timeout, s1_request)
-    loop = Loop(session, [tracer, *observers, judge, commander]).run()
+    loop = Loop(session, [tracer, *observers, balance, judge, commander]).run()
     metrics = _metrics(
         session,
         tracer.trace,
@@ -190,7 +199,7 @@ def run_stop(
         judge.reason,
         judge.time,
     )
-    return StopRun(commander.outcome, metrics, tracer.trace, list(loop.events))
+    return StopRun(commander.outcome, metrics, tracer.trace, list(loop.events), balance.summary())
 
 
 def _metrics(

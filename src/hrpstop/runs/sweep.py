@@ -158,6 +158,7 @@ def _run_ticks(ticks: list[int]) -> tuple[list[dict], int]:
                     push_applied=result.push_applied,
                     disturbance=result.disturbance,
                     ending=method.ending.kind,
+                    balance=result.balance,
                 )
                 rows.append(_row(shared, k * session.dt, owner, 0.0))
                 continue

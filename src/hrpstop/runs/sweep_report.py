@@ -36,10 +36,17 @@ COLUMNS = (
     "method_ts1",
     "fell",
     "fall_reason",
+    "failed",
+    "failure_reason",
     "com_travel_after_command",
     "time_to_rest",
     "max_zmp_error",
     "min_support_margin",
+    "edge_time",
+    "max_foot_tilt",
+    "max_slip",
+    "zmp_error_rms",
+    "touchdown_error",
     "at_rest",
     "steps_after_command",
     "shared_with",
@@ -56,15 +63,20 @@ def _by_method(rows: list[dict]) -> dict[str, dict[float, dict]]:
 
 
 def summarize(rows: list[dict], cfg: SweepConfig) -> dict[str, Any]:
-    """Falls and travel per method; map3d against the others; where online differs."""
+    """Failures, falls and travel per method; map3d against the others; where online differs."""
     by = _by_method(rows)
     per: dict[str, Any] = {}
     for m, table in by.items():
         travel = np.array([r["com_travel_after_command"] for r in table.values()], dtype=float)
         per[m] = {
             "trials": len(table),
+            "failures": sum(r["failed"] for r in table.values()),
+            "failure_times": [t for t, r in table.items() if r["failed"]],
             "falls": sum(r["fell"] for r in table.values()),
             "fall_times": [t for t, r in table.items() if r["fell"]],
+            "max_edge_time": _nanmax(r["edge_time"] for r in table.values()),
+            "max_foot_tilt": _nanmax(r["max_foot_tilt"] for r in table.values()),
+            "max_slip": _nanmax(r["max_slip"] for r in table.values()),
             "not_at_rest": sum(not r["at_rest"] for r in table.values()),
             "landing_soon": sum(bool(r["landing_soon"]) for r in table.values()),
             "travel_mean": float(np.nanmean(travel)),

@@ -57,6 +57,7 @@ class Trial:
             run.outcome,
             run.metrics,
             ending=None if method is None else method.ending.kind,
+            balance=run.balance,
             disturbance=self.session.disturbance,
             **extra,
         )

@@ -16,6 +16,7 @@ import numpy as np
 from hrpstop.control.walking import WalkingConfig
 from hrpstop.pattern.gait import FootstepPlan, WalkParams
 from hrpstop.robots.description import RobotDescription
+from hrpstop.runs.judge import BalanceJudge, FailureRules
 from hrpstop.runs.loop import FallJudge, Loop, Observer
 from hrpstop.runs.session import Session
 from hrpstop.runs.spec import TrialSpec
@@ -24,7 +25,8 @@ from hrpstop.sim.disturbances import Disturbance
 
 __all__ = ["REST_AFTER", "run_plan", "run_walk", "walk_params_for"]
 
-REST_AFTER = 1.5  # [s] simulated after the plan ends, to see the robot at rest
+# [s] simulated after the plan ends: the failure rule's rest check is due then.
+REST_AFTER = FailureRules().rest_delay + 0.01
 
 
 def walk_params_for(
@@ -62,9 +64,10 @@ def run_plan(
     )
     controller = session.controller
     duration = (plan.end_time + REST_AFTER) if duration is None else duration
-    tracer, judge = TraceObserver(), FallJudge()
+    tracer, balance, judge = TraceObserver(), BalanceJudge(), FallJudge()
     wall = time.perf_counter()
-    Loop(session, [tracer, *observers, judge]).run(max_ticks=round(duration / controller.dt))
+    loop = Loop(session, [tracer, *observers, balance, judge])
+    loop.run(max_ticks=round(duration / controller.dt))
     wall = time.perf_counter() - wall
     trace = tracer.trace
     arr = trace.arrays()
@@ -86,6 +89,9 @@ def run_plan(
         "disturbance": None if disturbance is None else disturbance.to_dict(),
         "com_height": controller.com_height,
     }
+    judged = balance.summary()
+    judged.pop("failure_rules")
+    summary.update(judged)  # min_support_margin: against the hull of the loaded soles
     return summary, trace
 
 
