@@ -1,24 +1,38 @@
 r"""Whole-body inverse kinematics by Resolved Momentum Control (Kajita et al., IROS 2003).
 
-Every control tick, the joint velocities ``v`` (Pinocchio's free-flyer layout,
-base twist in the base frame) are chosen in two priority levels:
+Every control tick the generalized velocity ``v`` (Pinocchio's free-flyer layout,
+base twist in the base frame) solves one quadratic program
+(:mod:`hrpstop.control.qp`, DAQP by default):
 
-1. **Feet** (exact, up to damping): the support foot stays fixed and the swing
-   foot follows its trajectory, :math:`J_{foot} v = \dot x^{ref}_{foot} + k_f e_{foot}`.
-2. **Momentum and posture** (least squares in the null space of level 1):
+.. math::
 
-   * linear momentum :math:`A_G^{lin} v = M (\dot c^{ref} + k_c (c^{ref} - c))`,
-     i.e. the whole-body CoM follows the pattern generator's cart;
-   * the waist (base) orientation is held upright with the heading of the feet;
-   * the angular momentum about the CoM is **left free** (weight 0 by default):
-     the upper-body joints hold their half-sitting posture instead, as HRP-2's
-     walking pattern does. A non-zero ``angular_momentum`` weight asks for
-     :math:`A_G^{ang} v = 0` as well.
+    \min_v \; \| S\,(A_G v - h^{ref}) \|^2_{W}
+        + w_b^2 \| J_{base}^{\omega} v - \omega^{ref}_{base} \|^2
+        + w_p^2 \| v_{upper} - k_p (q^{hs}_{upper} - q_{upper}) \|^2 + \epsilon \|v\|^2
 
-:math:`A_G` is Pinocchio's centroidal momentum matrix. ``v`` is integrated on the
-configuration manifold into the next joint-angle references. Joint velocity limits
-scale the whole step down (keeping its direction) and joint position limits clamp
-the result; both are reported.
+    \text{s.t.}\quad J_{foot} v = \dot x^{ref}_{foot} + k_f e_{foot} \quad\text{(both feet)}
+
+    \max(-\dot q^{max}, (q^{min} - q)/\Delta t) \le v_{joints}
+        \le \min(\dot q^{max}, (q^{max} - q)/\Delta t)
+
+* :math:`A_G` is Pinocchio's centroidal momentum matrix (``computeCentroidalMap``):
+  :math:`A_G v = (P, L)`, the linear momentum and the angular momentum about the
+  CoM, world frame (:mod:`hrpstop.control.momentum`).
+* :math:`h^{ref} = (M(\dot c^{ref} + k_c(c^{ref} - c)),\; L^{ref})`; ``L^{ref}`` is the
+  target's :attr:`WholeBodyTargets.angular_momentum_in_world` (0 when None).
+* ``S`` is the momentum selection matrix (:attr:`IkGains.momentum_selection`);
+  :attr:`IkGains.free_angular_momentum` drops the L rows (Kajita's "free" components).
+* The feet are equality constraints: the top priority. The upper body (the joints
+  off every base-to-sole chain, :mod:`hrpstop.control.kinematic_structure`) holds
+  half-sitting only through a weak posture term, so it is free to realise L:
+  the arms swing and the chest turns against the legs.
+* Joint position and velocity limits are bounds of the same QP. When they cannot
+  hold together with the feet, the QP is solved again with the feet as a heavily
+  weighted cost; the foot-task residual of every solve is reported
+  (:attr:`IkResult.foot_task_residual`), never hidden.
+
+``IkGains(solver="pinv")`` keeps the previous two-level damped pseudo-inverse (CoM
+task, velocity scaling and position clipping) for comparison.
 """
 
 from __future__ import annotations
@@ -29,15 +43,32 @@ import numpy as np
 import pinocchio as pin
 
 from hrpstop.constants import CONTROL_DT
-from hrpstop.errors import ConfigError, check_positive
+from hrpstop.control.kinematic_structure import upper_body_joints
+from hrpstop.control.qp import QP_BACKENDS, QpSolver
+from hrpstop.errors import ConfigError, check_finite, check_positive
 from hrpstop.robots.description import RobotDescription
 
-__all__ = ["FootTarget", "IkGains", "IkResult", "WholeBodyIK", "WholeBodyTargets"]
+__all__ = [
+    "IK_SOLVERS",
+    "FootTarget",
+    "IkGains",
+    "IkResult",
+    "WholeBodyIK",
+    "WholeBodyTargets",
+]
+
+IK_SOLVERS = ("qp", "pinv")
+_MOMENTUM_AXES = ("Px", "Py", "Pz", "Lx", "Ly", "Lz")
 
 
 @dataclass(frozen=True)
 class IkGains:
-    """Feedback gains and weights of the whole-body IK."""
+    """Feedback gains, weights and solver of the whole-body IK.
+
+    The momentum rows are divided by the robot's mass before weighting, so that the
+    linear rows are CoM velocities [m/s] and the angular rows [m²/s]; a weight of 1
+    on either is comparable to the waist task's weight of 1 on [rad/s].
+    """
 
     foot: float = 100.0  # [1/s], foot pose error feedback
     com: float = 100.0  # [1/s], CoM position error feedback
@@ -45,15 +76,50 @@ class IkGains:
     posture: float = 10.0  # [1/s], upper-body posture feedback
     waist_weight: float = 1.0  # [1]
     posture_weight: float = 0.1  # [1]
-    angular_momentum: float = 0.0  # [1], 0 leaves the angular momentum free
-    damping: float = 1e-8  # [1], damped pseudo-inverse regulariser
+    # Diagonal of the momentum selection matrix S over (Px, Py, Pz, Lx, Ly, Lz) [1].
+    momentum_selection: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
+    linear_momentum_weight: float = 1.0  # [1] on P / M [m/s]
+    angular_momentum_weight: float = 1.0  # [1] on L / M [m²/s]
+    free_angular_momentum: bool = False  # True: L is not controlled (S's L rows dropped)
+    damping: float = 1e-6  # [1], Tikhonov term ε on ||v||² (keeps the QP strictly convex)
+    solver: str = "qp"  # "qp": RMC with limits as QP bounds; "pinv": the old pseudo-inverse
+    qp_backend: str = "daqp"  # see hrpstop.control.qp.QP_BACKENDS
+    soft_foot_weight: float = 1e4  # [1], foot rows' weight when the hard QP is infeasible
+    limit_margin: float = 0.0  # [rad], the QP keeps this far inside each position limit
 
     def __post_init__(self) -> None:
-        for key in ("foot", "com", "waist", "posture", "damping"):
+        for key in ("foot", "com", "waist", "posture", "damping", "soft_foot_weight"):
             check_positive(key, getattr(self, key))
-        for key in ("waist_weight", "posture_weight", "angular_momentum"):
+        for key in (
+            "waist_weight", "posture_weight", "linear_momentum_weight",
+            "angular_momentum_weight", "limit_margin",
+        ):  # fmt: skip
+            check_finite(key, getattr(self, key))
             if not getattr(self, key) >= 0:
                 raise ConfigError(f"{key}={getattr(self, key)} must be >= 0")
+        sel = tuple(self.momentum_selection)
+        if len(sel) != 6:
+            raise ConfigError(
+                f"momentum_selection has {len(sel)} entries; valid: 6, the diagonal over "
+                f"{_MOMENTUM_AXES}"
+            )
+        check_finite("momentum_selection", sel)
+        if min(sel) < 0:
+            raise ConfigError(f"momentum_selection={sel}: every entry must be >= 0")
+        if self.solver not in IK_SOLVERS:
+            raise ConfigError(f"solver={self.solver!r} is unknown; valid: {list(IK_SOLVERS)}")
+        if self.qp_backend not in QP_BACKENDS:
+            raise ConfigError(
+                f"qp_backend={self.qp_backend!r} is unknown; valid: {list(QP_BACKENDS)}"
+            )
+
+    @property
+    def selection_weights(self) -> np.ndarray:
+        """Row weights (6,) of the momentum task, L rows zero when L is free [1]."""
+        sel = np.asarray(self.momentum_selection, dtype=float).copy()
+        sel[:3] *= self.linear_momentum_weight
+        sel[3:] *= 0.0 if self.free_angular_momentum else self.angular_momentum_weight
+        return sel
 
 
 @dataclass(frozen=True)
@@ -77,6 +143,9 @@ class WholeBodyTargets:
     com_velocity_in_world: np.ndarray  # (3,) [m/s]
     feet: dict[str, FootTarget]  # by side
     waist_yaw: float = 0.0  # [rad]
+    # Reference centroidal angular momentum L about the CoM, world frame (3,) [N m s];
+    # None means 0.
+    angular_momentum_in_world: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -87,8 +156,12 @@ class IkResult:
     v: np.ndarray  # velocity used (nv,)
     joint_angles: np.ndarray  # actuated joints in robot.joint_names order [rad]
     joint_velocities: np.ndarray  # their rates [rad/s]
-    velocity_scale: float  # 1 when no velocity limit bound, < 1 when one did
+    velocity_scale: float  # 1 when no velocity limit bound, < 1 when one did (pinv only)
     limited_joints: tuple[str, ...] = field(default=())  # joints at a velocity or position limit
+    # Largest foot-task residual of this solve [m]: over both feet, the sole origin's
+    # displacement error plus half the sole length times its rotation error, over dt.
+    foot_task_residual: float = 0.0
+    feet_relaxed: bool = False  # the hard QP was infeasible; the feet were a weighted cost
 
 
 def _yaw_rotation(yaw: float) -> np.ndarray:
@@ -110,7 +183,7 @@ class WholeBodyIK:
         robot: The robot description (joint names, limits, frames).
         model: Its Pinocchio model (from the same MJCF).
         q: Initial configuration (nq,).
-        gains: IK gains and weights.
+        gains: IK gains, weights and solver.
     """
 
     def __init__(
@@ -136,10 +209,10 @@ class WholeBodyIK:
         self._vel_limit = np.asarray(robot.velocity_limits, dtype=float)
         limits = np.asarray(robot.position_limits, dtype=float)
         self._q_low, self._q_high = limits[:, 0], limits[:, 1]
-        leg_words = ("hip", "knee", "ankle", "leg")
+        upper_names = set(upper_body_joints(model, [f.sole_site for f in robot.feet]))
+        self.upper_body = tuple(n for n in robot.joint_names if n in upper_names)
         self._upper = np.array(
-            [i for i, n in enumerate(robot.joint_names) if not any(w in n for w in leg_words)],
-            dtype=int,
+            [i for i, n in enumerate(robot.joint_names) if n in upper_names], dtype=int
         )
         self._half_sitting = np.asarray(robot.half_sitting, dtype=float)
         # Posture task rows (weighted selection of the upper-body joints), built once.
@@ -147,6 +220,10 @@ class WholeBodyIK:
         self._posture_rows[np.arange(self._upper.size), self._joint_v[self._upper]] = (
             self.gains.posture_weight
         )
+        self._sole_half_length = 0.5 * float(robot.sole.length)  # [m]
+        self._qp = QpSolver(self.gains.qp_backend, model.nv, 6 * len(self.foot_frames))
+        self._lb = np.full(model.nv, -np.inf)
+        self._ub = np.full(model.nv, np.inf)
 
     # ---- kinematics helpers ------------------------------------------------------------
     def update(self, q: np.ndarray | None = None) -> None:
@@ -175,18 +252,19 @@ class WholeBodyIK:
         """CoM Jacobian (3, nv) = A_G[:3] / M, at the last :meth:`update`."""
         return self.data.Ag[:3] / self.mass
 
+    def momentum_matrix(self) -> np.ndarray:
+        """Centroidal momentum matrix A_G (6, nv) at the last :meth:`update`: A_G v = (P, L)."""
+        return self.data.Ag.copy()
+
     def joint_angles(self, q: np.ndarray | None = None) -> np.ndarray:
         """Actuated joint angles in ``robot.joint_names`` order [rad]."""
         q = self.q if q is None else q
         return q[self._joint_q].copy()
 
-    # ---- one tick ------------------------------------------------------------------------
-    def solve(self, targets: WholeBodyTargets, dt: float) -> IkResult:
-        """Compute the velocity for ``targets``, integrate it over ``dt`` and return the result."""
+    # ---- task pieces ---------------------------------------------------------------------
+    def _feet_task(self, targets: WholeBodyTargets) -> tuple[np.ndarray, np.ndarray]:
+        """Rows (6 n_feet, nv) and right-hand side of the foot velocity task."""
         g = self.gains
-        self.update()
-        nv = self.model.nv
-        # Level 1: both feet.
         rows, rhs = [], []
         for side, target in targets.feet.items():
             pose = self.foot_pose(side)
@@ -201,24 +279,117 @@ class WholeBodyIK:
             ) + g.foot * np.concatenate([pos_err, rot_err])
             rows.append(self.foot_jacobian(side))
             rhs.append(twist)
-        j1 = np.vstack(rows)
-        b1 = np.concatenate(rhs)
-        j1_pinv = _damped_pinv(j1, g.damping)
+        return np.vstack(rows), np.concatenate(rhs)
+
+    def _waist_task(self, targets: WholeBodyTargets) -> tuple[np.ndarray, np.ndarray]:
+        base_rot = self.data.oMi[1].rotation
+        waist_err = base_rot @ pin.log3(base_rot.T @ _yaw_rotation(targets.waist_yaw))
+        j_base = pin.getJointJacobian(self.model, self.data, 1, pin.LOCAL_WORLD_ALIGNED)[3:]
+        return j_base, self.gains.waist * waist_err
+
+    def _foot_residual(self, jac: np.ndarray, rhs: np.ndarray, v: np.ndarray, dt: float) -> float:
+        err = (jac @ v - rhs).reshape(-1, 6)  # (n_feet, 6)
+        per_foot = np.linalg.norm(err[:, :3], axis=1) + self._sole_half_length * np.linalg.norm(
+            err[:, 3:], axis=1
+        )
+        return float(per_foot.max() * dt)
+
+    # ---- one tick ------------------------------------------------------------------------
+    def solve(self, targets: WholeBodyTargets, dt: float) -> IkResult:
+        """Compute the velocity for ``targets``, integrate it over ``dt`` and return the result."""
+        if self.gains.solver == "pinv":
+            return self._solve_pinv(targets, dt)
+        return self._solve_qp(targets, dt)
+
+    def _solve_qp(self, targets: WholeBodyTargets, dt: float) -> IkResult:
+        g = self.gains
+        self.update()
+        nv = self.model.nv
+        j_feet, b_feet = self._feet_task(targets)
+        # Momentum task, rows divided by M: (P/M, L/M) = A_G v / M.
+        ag = self.data.Ag / self.mass  # (6, nv)
+        h_ref = np.zeros(6)
+        h_ref[:3] = targets.com_velocity_in_world + g.com * (targets.com_in_world - self.com())
+        if targets.angular_momentum_in_world is not None:
+            h_ref[3:] = np.asarray(targets.angular_momentum_in_world, dtype=float) / self.mass
+        w = g.selection_weights  # (6,)
+        rows = [w[:, None] * ag]
+        rhs = [w * h_ref]
+        j_base, b_base = self._waist_task(targets)
+        rows.append(g.waist_weight * j_base)
+        rhs.append(g.waist_weight * b_base)
+        if self._upper.size:
+            q_err = self._half_sitting[self._upper] - self.q[self._joint_q[self._upper]]
+            rows.append(self._posture_rows)
+            rhs.append(g.posture_weight * g.posture * q_err)
+        jac = np.vstack(rows)
+        r = np.concatenate(rhs)
+        H = jac.T @ jac
+        H[np.diag_indices(nv)] += g.damping
+        c = -(jac.T @ r)
+        # Joint limits as bounds on v: velocity, and position reached in at most dt.
+        qj = self.q[self._joint_q]
+        low = np.maximum(-self._vel_limit, (self._q_low + g.limit_margin - qj) / dt)
+        high = np.minimum(self._vel_limit, (self._q_high - g.limit_margin - qj) / dt)
+        low = np.minimum(low, high)  # a joint already outside its range may only come back
+        self._lb[self._joint_v] = low
+        self._ub[self._joint_v] = high
+        sol = self._qp.solve(H, c, j_feet, b_feet, self._lb, self._ub)
+        relaxed = not sol.solved
+        v = sol.x
+        if relaxed:
+            # The feet and the limits cannot hold together: keep the limits, make the
+            # feet a heavily weighted cost, and report the residual.
+            ws = g.soft_foot_weight
+            H2 = H + ws * (j_feet.T @ j_feet)
+            c2 = c - ws * (j_feet.T @ b_feet)
+            soft = QpSolver(g.qp_backend, nv, 0)
+            sol2 = soft.solve(H2, c2, np.zeros((0, nv)), np.zeros(0), self._lb, self._ub)
+            v = sol2.x if sol2.solved else np.clip(np.zeros(nv), self._lb, self._ub)
+        v = np.clip(v, self._lb, self._ub)  # solver tolerance only (≈1e-9)
+        residual = self._foot_residual(j_feet, b_feet, v, dt)
+        joint_v = v[self._joint_v]
+        tol = 1e-6 * np.maximum(1.0, np.abs(high))
+        at_limit = (joint_v >= high - tol) | (joint_v <= low + tol)
+        limited = tuple(self.robot.joint_names[i] for i in np.nonzero(at_limit)[0])
+        q_next = pin.integrate(self.model, self.q, v * dt)
+        self.q = q_next
+        return IkResult(
+            q_next.copy(),
+            v,
+            q_next[self._joint_q].copy(),
+            joint_v.copy(),
+            1.0,
+            limited,
+            residual,
+            relaxed,
+        )
+
+    def _solve_pinv(self, targets: WholeBodyTargets, dt: float) -> IkResult:
+        """The previous solver: two priority levels, velocity scaling, position clipping."""
+        g = self.gains
+        self.update()
+        nv = self.model.nv
+        j1, b1 = self._feet_task(targets)
+        j1_pinv = _damped_pinv(j1, 1e-8)
         v1 = j1_pinv @ b1
         n1 = np.eye(nv) - j1_pinv @ j1
-        # Level 2: CoM (linear momentum), waist, optional angular momentum, posture.
         rows, rhs = [], []
         com_err = targets.com_in_world - self.com()
         rows.append(self.com_jacobian())
         rhs.append(targets.com_velocity_in_world + g.com * com_err)
-        base_rot = self.data.oMi[1].rotation
-        waist_err = base_rot @ pin.log3(base_rot.T @ _yaw_rotation(targets.waist_yaw))
-        j_base = pin.getJointJacobian(self.model, self.data, 1, pin.LOCAL_WORLD_ALIGNED)[3:]
+        j_base, b_base = self._waist_task(targets)
         rows.append(g.waist_weight * j_base)
-        rhs.append(g.waist_weight * g.waist * waist_err)
-        if g.angular_momentum > 0:
-            rows.append(g.angular_momentum * self.data.Ag[3:] / self.mass)
-            rhs.append(np.zeros(3))
+        rhs.append(g.waist_weight * b_base)
+        w_l = g.selection_weights[3:]
+        if w_l.any():
+            l_ref = (
+                np.zeros(3)
+                if targets.angular_momentum_in_world is None
+                else np.asarray(targets.angular_momentum_in_world, float)
+            )
+            rows.append(w_l[:, None] * self.data.Ag[3:] / self.mass)
+            rhs.append(w_l * l_ref / self.mass)
         if self._upper.size:
             q_err = self._half_sitting[self._upper] - self.q[self._joint_q[self._upper]]
             rows.append(self._posture_rows)
@@ -226,8 +397,7 @@ class WholeBodyIK:
         j2 = np.vstack(rows)
         b2 = np.concatenate(rhs)
         j2n = j2 @ n1
-        v = v1 + n1 @ (_damped_pinv(j2n, g.damping) @ (b2 - j2 @ v1))
-        # Limits.
+        v = v1 + n1 @ (_damped_pinv(j2n, 1e-8) @ (b2 - j2 @ v1))
         joint_v = v[self._joint_v]
         ratios = np.abs(joint_v) / self._vel_limit
         worst = float(ratios.max())
@@ -243,9 +413,18 @@ class WholeBodyIK:
             if self.robot.joint_names[i] not in limited
         ]
         q_next[self._joint_q] = clipped
+        # The velocity actually realised (scaled and clipped) against the foot task.
+        v_real = pin.difference(self.model, self.q, q_next) / dt
+        residual = self._foot_residual(j1, b1, v_real, dt)
         self.q = q_next
         return IkResult(
-            q_next.copy(), v, clipped.copy(), v[self._joint_v].copy(), scale, tuple(limited)
+            q_next.copy(),
+            v,
+            clipped.copy(),
+            v[self._joint_v].copy(),
+            scale,
+            tuple(limited),
+            residual,
         )
 
     def converge(
