@@ -14,7 +14,7 @@ import pinocchio as pin
 
 from hrpstop.errors import RobotError
 
-__all__ = ["support_chain_joints", "upper_body_joints"]
+__all__ = ["support_chain_joints", "trunk_joints", "upper_body_joints"]
 
 _UNIVERSE = 0
 
@@ -54,4 +54,22 @@ def upper_body_joints(model: pin.Model, sole_frames: Iterable[str]) -> tuple[str
         model.names[j]
         for j in range(1, model.njoints)
         if j not in chains and j not in root and model.joints[j].nv > 0
+    )
+
+
+def trunk_joints(model: pin.Model, sole_frames: Iterable[str]) -> tuple[str, ...]:
+    """Upper-body joints that carry two or more limbs (chest, torso), in model order.
+
+    A joint is part of the trunk when at least two of the tree's leaves (arm and
+    head ends) lie below it: moving it swings the whole heavy upper body.
+    """
+    upper = set(upper_body_joints(model, sole_frames))
+    has_child = {model.parents[j] for j in range(1, model.njoints)}
+    leaves = [j for j in range(1, model.njoints) if j not in has_child]
+    below = dict.fromkeys(range(model.njoints), 0)
+    for leaf in leaves:
+        for j in model.supports[leaf]:
+            below[j] += 1
+    return tuple(
+        model.names[j] for j in range(1, model.njoints) if model.names[j] in upper and below[j] >= 2
     )

@@ -12,8 +12,8 @@ base twist in the base frame) solves one quadratic program
 
     \text{s.t.}\quad J_{foot} v = \dot x^{ref}_{foot} + k_f e_{foot} \quad\text{(both feet)}
 
-    \max(-\dot q^{max}, (q^{min} - q)/\Delta t) \le v_{joints}
-        \le \min(\dot q^{max}, (q^{max} - q)/\Delta t)
+    \max(-\dot q^{max}, \gamma (q^{min} + m - q)) \le v_{joints}
+        \le \min(\dot q^{max}, \gamma (q^{max} - m - q)),\quad \gamma \le 1/\Delta t
 
 * :math:`A_G` is Pinocchio's centroidal momentum matrix (``computeCentroidalMap``):
   :math:`A_G v = (P, L)`, the linear momentum and the angular momentum about the
@@ -43,7 +43,7 @@ import numpy as np
 import pinocchio as pin
 
 from hrpstop.constants import CONTROL_DT
-from hrpstop.control.kinematic_structure import upper_body_joints
+from hrpstop.control.kinematic_structure import trunk_joints, upper_body_joints
 from hrpstop.control.qp import QP_BACKENDS, QpSolver
 from hrpstop.errors import ConfigError, check_finite, check_positive
 from hrpstop.robots.description import RobotDescription
@@ -75,7 +75,8 @@ class IkGains:
     waist: float = 50.0  # [1/s], waist orientation error feedback
     posture: float = 10.0  # [1/s], upper-body posture feedback
     waist_weight: float = 1.0  # [1]
-    posture_weight: float = 0.1  # [1]
+    posture_weight: float = 0.1  # [1] on the upper-body joints' rates [rad/s]
+    trunk_posture_weight: float = 0.1  # [1], the same for the trunk (chest) joints
     # Diagonal of the momentum selection matrix S over (Px, Py, Pz, Lx, Ly, Lz) [1].
     momentum_selection: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
     linear_momentum_weight: float = 1.0  # [1] on P / M [m/s]
@@ -85,13 +86,20 @@ class IkGains:
     solver: str = "qp"  # "qp": RMC with limits as QP bounds; "pinv": the old pseudo-inverse
     qp_backend: str = "daqp"  # see hrpstop.control.qp.QP_BACKENDS
     soft_foot_weight: float = 1e4  # [1], foot rows' weight when the hard QP is infeasible
-    limit_margin: float = 0.0  # [rad], the QP keeps this far inside each position limit
+    limit_margin: float = 0.01  # [rad], the QP keeps this far inside each position limit
+    # [1/s], a joint may close at most this fraction per second of its distance to a
+    # position limit (v <= γ (q_max - q)): it slows down exponentially instead of
+    # stopping dead in one tick, which would kick the angular momentum. ≥ 1/dt is
+    # the plain "reach the limit within one tick" bound.
+    limit_gain: float = 10.0
 
     def __post_init__(self) -> None:
-        for key in ("foot", "com", "waist", "posture", "damping", "soft_foot_weight"):
+        for key in (
+            "foot", "com", "waist", "posture", "damping", "soft_foot_weight", "limit_gain",
+        ):  # fmt: skip
             check_positive(key, getattr(self, key))
         for key in (
-            "waist_weight", "posture_weight", "linear_momentum_weight",
+            "waist_weight", "posture_weight", "trunk_posture_weight", "linear_momentum_weight",
             "angular_momentum_weight", "limit_margin",
         ):  # fmt: skip
             check_finite(key, getattr(self, key))
@@ -214,13 +222,35 @@ class WholeBodyIK:
         self._upper = np.array(
             [i for i, n in enumerate(robot.joint_names) if n in upper_names], dtype=int
         )
+        trunk = set(trunk_joints(model, [f.sole_site for f in robot.feet]))
+        self.trunk = tuple(n for n in self.upper_body if n in trunk)
         self._half_sitting = np.asarray(robot.half_sitting, dtype=float)
         # Posture task rows (weighted selection of the upper-body joints), built once.
+        self._posture_w = np.array(
+            [
+                self.gains.trunk_posture_weight
+                if robot.joint_names[i] in trunk
+                else self.gains.posture_weight
+                for i in self._upper
+            ]
+        )
         self._posture_rows = np.zeros((self._upper.size, model.nv))
         self._posture_rows[np.arange(self._upper.size), self._joint_v[self._upper]] = (
-            self.gains.posture_weight
+            self._posture_w
         )
         self._sole_half_length = 0.5 * float(robot.sole.length)  # [m]
+        # Pieces of the QP that only depend on the gains, built once.
+        g = self.gains
+        self._momentum_w = g.selection_weights / self.mass  # (6,) rows of A_G / M
+        self._upper_v = self._joint_v[self._upper]
+        self._posture_w2 = self._posture_w**2
+        self._half_sitting_upper = self._half_sitting[self._upper]
+        self._h_diag = np.full(model.nv, g.damping)
+        self._h_diag[self._upper_v] += self._posture_w2
+        self._rows = np.zeros((9, model.nv))
+        self._rows_rhs = np.zeros(9)
+        self._q_low_m = self._q_low + g.limit_margin
+        self._q_high_m = self._q_high - g.limit_margin
         self._qp = QpSolver(self.gains.qp_backend, model.nv, 6 * len(self.foot_frames))
         self._lb = np.full(model.nv, -np.inf)
         self._ub = np.full(model.nv, np.inf)
@@ -304,34 +334,33 @@ class WholeBodyIK:
     def _solve_qp(self, targets: WholeBodyTargets, dt: float) -> IkResult:
         g = self.gains
         self.update()
-        nv = self.model.nv
         j_feet, b_feet = self._feet_task(targets)
-        # Momentum task, rows divided by M: (P/M, L/M) = A_G v / M.
-        ag = self.data.Ag / self.mass  # (6, nv)
-        h_ref = np.zeros(6)
-        h_ref[:3] = targets.com_velocity_in_world + g.com * (targets.com_in_world - self.com())
-        if targets.angular_momentum_in_world is not None:
-            h_ref[3:] = np.asarray(targets.angular_momentum_in_world, dtype=float) / self.mass
-        w = g.selection_weights  # (6,)
-        rows = [w[:, None] * ag]
-        rhs = [w * h_ref]
+        # Momentum rows (P/M, L/M) = A_G v / M, weighted by S; then the waist rows.
+        rows = self._rows  # (9, nv), reused
+        r = self._rows_rhs  # (9,)
+        np.multiply(self._momentum_w[:, None], self.data.Ag, out=rows[:6])
+        r[:3] = targets.com_velocity_in_world + g.com * (targets.com_in_world - self.data.com[0])
+        if targets.angular_momentum_in_world is None:
+            r[3:6] = 0.0
+        else:
+            r[3:6] = np.asarray(targets.angular_momentum_in_world, dtype=float) / self.mass
+        r[:6] *= self._momentum_w * self.mass
         j_base, b_base = self._waist_task(targets)
-        rows.append(g.waist_weight * j_base)
-        rhs.append(g.waist_weight * b_base)
-        if self._upper.size:
-            q_err = self._half_sitting[self._upper] - self.q[self._joint_q[self._upper]]
-            rows.append(self._posture_rows)
-            rhs.append(g.posture_weight * g.posture * q_err)
-        jac = np.vstack(rows)
-        r = np.concatenate(rhs)
-        H = jac.T @ jac
-        H[np.diag_indices(nv)] += g.damping
-        c = -(jac.T @ r)
-        # Joint limits as bounds on v: velocity, and position reached in at most dt.
+        rows[6:] = g.waist_weight * j_base
+        r[6:] = g.waist_weight * b_base
+        H = rows.T @ rows  # (nv, nv)
+        H.flat[:: H.shape[0] + 1] += self._h_diag  # damping + diagonal posture rows
+        c = -(rows.T @ r)  # (nv,)
         qj = self.q[self._joint_q]
-        low = np.maximum(-self._vel_limit, (self._q_low + g.limit_margin - qj) / dt)
-        high = np.minimum(self._vel_limit, (self._q_high - g.limit_margin - qj) / dt)
-        low = np.minimum(low, high)  # a joint already outside its range may only come back
+        if self._upper.size:
+            # Posture rows w_p e_j v = w_p k_p (q_hs - q): contributes -w_p² k_p (q_hs - q).
+            q_err = self._half_sitting_upper - qj[self._upper]
+            c[self._upper_v] -= self._posture_w2 * g.posture * q_err
+        # Joint limits as bounds on v: velocity, and position approached at rate γ.
+        gamma = min(g.limit_gain, 1.0 / dt)  # [1/s]
+        low = np.maximum(-self._vel_limit, gamma * (self._q_low_m - qj))
+        high = np.minimum(self._vel_limit, gamma * (self._q_high_m - qj))
+        np.minimum(low, high, out=low)  # a joint already outside its range may only come back
         self._lb[self._joint_v] = low
         self._ub[self._joint_v] = high
         sol = self._qp.solve(H, c, j_feet, b_feet, self._lb, self._ub)
@@ -341,28 +370,23 @@ class WholeBodyIK:
             # The feet and the limits cannot hold together: keep the limits, make the
             # feet a heavily weighted cost, and report the residual.
             ws = g.soft_foot_weight
-            H2 = H + ws * (j_feet.T @ j_feet)
-            c2 = c - ws * (j_feet.T @ b_feet)
+            nv = self.model.nv
             soft = QpSolver(g.qp_backend, nv, 0)
-            sol2 = soft.solve(H2, c2, np.zeros((0, nv)), np.zeros(0), self._lb, self._ub)
-            v = sol2.x if sol2.solved else np.clip(np.zeros(nv), self._lb, self._ub)
+            sol2 = soft.solve(
+                H + ws * (j_feet.T @ j_feet), c - ws * (j_feet.T @ b_feet),
+                np.zeros((0, nv)), np.zeros(0), self._lb, self._ub,
+            )  # fmt: skip
+            v = sol2.x if sol2.solved else np.zeros(nv)
         v = np.clip(v, self._lb, self._ub)  # solver tolerance only (≈1e-9)
         residual = self._foot_residual(j_feet, b_feet, v, dt)
         joint_v = v[self._joint_v]
         tol = 1e-6 * np.maximum(1.0, np.abs(high))
-        at_limit = (joint_v >= high - tol) | (joint_v <= low + tol)
-        limited = tuple(self.robot.joint_names[i] for i in np.nonzero(at_limit)[0])
+        at_limit = np.nonzero((joint_v >= high - tol) | (joint_v <= low + tol))[0]
+        limited = tuple(self.robot.joint_names[i] for i in at_limit)
         q_next = pin.integrate(self.model, self.q, v * dt)
         self.q = q_next
         return IkResult(
-            q_next.copy(),
-            v,
-            q_next[self._joint_q].copy(),
-            joint_v.copy(),
-            1.0,
-            limited,
-            residual,
-            relaxed,
+            q_next.copy(), v, q_next[self._joint_q], joint_v, 1.0, limited, residual, relaxed
         )
 
     def _solve_pinv(self, targets: WholeBodyTargets, dt: float) -> IkResult:
@@ -393,7 +417,7 @@ class WholeBodyIK:
         if self._upper.size:
             q_err = self._half_sitting[self._upper] - self.q[self._joint_q[self._upper]]
             rows.append(self._posture_rows)
-            rhs.append(g.posture_weight * g.posture * q_err)
+            rhs.append(self._posture_w * g.posture * q_err)
         j2 = np.vstack(rows)
         b2 = np.concatenate(rhs)
         j2n = j2 @ n1
