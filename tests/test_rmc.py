@@ -185,7 +185,8 @@ def test_a_target_beyond_a_joint_limit_is_met_as_closely_as_the_limit_allows(kai
     # The feet held throughout.
     assert worst_residual < 1e-7
     for s in ("left", "right"):
-        np.testing.assert_allclose(ik.foot_pose(s).translation, feet0[s], atol=1e-6)
+        # 10 µm: the first-order step's curvature error, corrected by the foot feedback.
+        np.testing.assert_allclose(ik.foot_pose(s).translation, feet0[s], atol=1e-5)
     # Negative control: the old pseudo-inverse clips the knee after integration and
     # lets the feet move.
     old, _ = _standing(robot, pin_model, IkGains(solver="pinv", free_angular_momentum=True))
@@ -255,3 +256,16 @@ def test_bad_gains_are_refused(kwargs, words):
         IkGains(**kwargs)
     assert isinstance(info.value, HrpstopError)
     assert words in str(info.value)
+
+
+@pytest.mark.parametrize("backend", ["daqp", "proxsuite"])
+def test_ik_survives_deepcopy_and_pickle(kairo, pin_model, backend):
+    """Controller snapshots deep-copy the IK (sweeps restart trials from them)."""
+    import copy
+    import pickle
+
+    ik, targets = _standing(kairo, pin_model, IkGains(qp_backend=backend))
+    twin = copy.deepcopy(ik)
+    pickle.dumps(ik._qp)
+    moving = dataclasses.replace(targets, com_velocity_in_world=np.array([0.1, 0.0, 0.0]))
+    np.testing.assert_allclose(twin.solve(moving, DT).v, ik.solve(moving, DT).v, atol=1e-6)

@@ -56,7 +56,7 @@ class QpSolver:
         if backend == "daqp":
             import daqp
 
-            self._daqp = daqp
+            self._daqp = daqp  # the module: see __reduce__ for copies and pickles
             self._senses: dict[int, np.ndarray] = {}
         elif backend == "proxsuite":
             import proxsuite
@@ -67,6 +67,14 @@ class QpSolver:
 
             self._qpsolvers = qpsolvers
             self._name = backend.split(":", 1)[1]
+
+    def __reduce__(self) -> tuple:
+        """Copy or pickle as a fresh solver of the same shape.
+
+        Modules and a warm-started ProxQP workspace cannot be copied; the copy's
+        first solve starts cold.
+        """
+        return (QpSolver, (self.backend, self.n, self.n_eq))
 
     def solve(
         self,

@@ -74,13 +74,14 @@ class IkGains:
     com: float = 100.0  # [1/s], CoM position error feedback
     waist: float = 50.0  # [1/s], waist orientation error feedback
     posture: float = 10.0  # [1/s], upper-body posture feedback
-    waist_weight: float = 1.0  # [1]
+    waist_weight: float = 100.0  # [1] on the waist's angular velocity [rad/s]
     posture_weight: float = 0.1  # [1] on the upper-body joints' rates [rad/s]
     trunk_posture_weight: float = 0.1  # [1], the same for the trunk (chest) joints
     # Diagonal of the momentum selection matrix S over (Px, Py, Pz, Lx, Ly, Lz) [1].
     momentum_selection: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
-    linear_momentum_weight: float = 1.0  # [1] on P / M [m/s]
-    angular_momentum_weight: float = 1.0  # [1] on L / M [m²/s]
+    # P dominates L (and the waist dominates L): a CoM that gives way to L moves the ZMP.
+    linear_momentum_weight: float = 100.0  # [1] on P / M [m/s]
+    angular_momentum_weight: float = 10.0  # [1] on L / M [m²/s]; see docs/rmc.md
     free_angular_momentum: bool = False  # True: L is not controlled (S's L rows dropped)
     damping: float = 1e-6  # [1], Tikhonov term ε on ||v||² (keeps the QP strictly convex)
     solver: str = "qp"  # "qp": RMC with limits as QP bounds; "pinv": the old pseudo-inverse
