@@ -99,7 +99,11 @@ def test_centroidal_momentum_matches_finite_differences(kairo, pin_model):
 def test_ik_solution_realises_the_momentum_reference(kairo, pin_model):
     """The solved v's momentum (by finite differences) is the selected reference."""
     ik, targets = _standing(
-        kairo, pin_model, IkGains(angular_momentum_weight=30.0, linear_momentum_weight=100.0)
+        kairo,
+        pin_model,
+        IkGains(
+            free_angular_momentum=False, angular_momentum_weight=30.0, linear_momentum_weight=100.0
+        ),
     )
     com_rate = np.array([0.1, -0.05, 0.0])
     l_ref = np.array([0.3, -0.2, 0.1])
@@ -185,8 +189,9 @@ def test_a_target_beyond_a_joint_limit_is_met_as_closely_as_the_limit_allows(kai
     # The feet held throughout.
     assert worst_residual < 1e-7
     for s in ("left", "right"):
-        # 10 µm: the first-order step's curvature error, corrected by the foot feedback.
-        np.testing.assert_allclose(ik.foot_pose(s).translation, feet0[s], atol=1e-5)
+        # The issue's 0.1 mm target; what is left (≈10 µm) is the first-order step's
+        # curvature error, which the foot feedback corrects.
+        np.testing.assert_allclose(ik.foot_pose(s).translation, feet0[s], atol=1e-4)
     # Negative control: the old pseudo-inverse clips the knee after integration and
     # lets the feet move.
     old, _ = _standing(robot, pin_model, IkGains(solver="pinv", free_angular_momentum=True))
@@ -229,7 +234,12 @@ def _swing_angular_momentum(robot, model, gains):
 
 
 def test_angular_momentum_task_reduces_the_swing_leg_momentum(kairo, pin_model):
-    on = IkGains(angular_momentum_weight=30.0, linear_momentum_weight=100.0, waist_weight=100.0)
+    on = IkGains(
+        free_angular_momentum=False,
+        angular_momentum_weight=30.0,
+        linear_momentum_weight=100.0,
+        waist_weight=100.0,
+    )
     free = dataclasses.replace(on, free_angular_momentum=True)
     no_l_rows = dataclasses.replace(on, momentum_selection=(1, 1, 1, 0, 0, 0))
     l_on = _swing_angular_momentum(kairo, pin_model, on)

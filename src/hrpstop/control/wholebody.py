@@ -77,12 +77,15 @@ class IkGains:
     waist_weight: float = 100.0  # [1] on the waist's angular velocity [rad/s]
     posture_weight: float = 0.1  # [1] on the upper-body joints' rates [rad/s]
     trunk_posture_weight: float = 0.1  # [1], the same for the trunk (chest) joints
+    # [rad], the upper body's posture reference is half-sitting moved at least this far
+    # inside each joint's range, so that the swing that serves L has room both ways.
+    posture_clearance: float = 0.2
     # Diagonal of the momentum selection matrix S over (Px, Py, Pz, Lx, Ly, Lz) [1].
     momentum_selection: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
     # P dominates L (and the waist dominates L): a CoM that gives way to L moves the ZMP.
     linear_momentum_weight: float = 100.0  # [1] on P / M [m/s]
     angular_momentum_weight: float = 10.0  # [1] on L / M [m²/s]; see docs/rmc.md
-    free_angular_momentum: bool = False  # True: L is not controlled (S's L rows dropped)
+    free_angular_momentum: bool = True  # True: L is not controlled (S's L rows dropped)
     damping: float = 1e-6  # [1], Tikhonov term ε on ||v||² (keeps the QP strictly convex)
     solver: str = "qp"  # "qp": RMC with limits as QP bounds; "pinv": the old pseudo-inverse
     qp_backend: str = "daqp"  # see hrpstop.control.qp.QP_BACKENDS
@@ -100,7 +103,8 @@ class IkGains:
         ):  # fmt: skip
             check_positive(key, getattr(self, key))
         for key in (
-            "waist_weight", "posture_weight", "trunk_posture_weight", "linear_momentum_weight",
+            "waist_weight", "posture_weight", "trunk_posture_weight", "posture_clearance",
+            "linear_momentum_weight",
             "angular_momentum_weight", "limit_margin",
         ):  # fmt: skip
             check_finite(key, getattr(self, key))
@@ -245,7 +249,11 @@ class WholeBodyIK:
         self._momentum_w = g.selection_weights / self.mass  # (6,) rows of A_G / M
         self._upper_v = self._joint_v[self._upper]
         self._posture_w2 = self._posture_w**2
-        self._half_sitting_upper = self._half_sitting[self._upper]
+        lo_u, hi_u = self._q_low[self._upper], self._q_high[self._upper]
+        clear = np.minimum(g.posture_clearance, 0.5 * (hi_u - lo_u))
+        self._half_sitting_upper = np.clip(
+            self._half_sitting[self._upper], lo_u + clear, hi_u - clear
+        )
         self._h_diag = np.full(model.nv, g.damping)
         self._h_diag[self._upper_v] += self._posture_w2
         self._rows = np.zeros((9, model.nv))
@@ -416,7 +424,7 @@ class WholeBodyIK:
             rows.append(w_l[:, None] * self.data.Ag[3:] / self.mass)
             rhs.append(w_l * l_ref / self.mass)
         if self._upper.size:
-            q_err = self._half_sitting[self._upper] - self.q[self._joint_q[self._upper]]
+            q_err = self._half_sitting_upper - self.q[self._joint_q[self._upper]]
             rows.append(self._posture_rows)
             rhs.append(self._posture_w * g.posture * q_err)
         j2 = np.vstack(rows)
