@@ -4,12 +4,14 @@
 module repeats :class:`hrpstop.runs.session.Session`'s tick (controller, servos,
 sensors, stabilizer feedback) with ``WalkingController(..., ik_gains=...)``.
 
-Run: ``python -m hrpstop.bench._rmc_walk --robot kairo --steps 10 [--free] [--pinv]``.
+Run: ``python -m hrpstop.bench._rmc_walk --robot kairo --steps 10 [--free-angular-momentum]
+[--gains JSON] [--no-stabilizer]`` (without ``--free-angular-momentum`` the L task is on).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import time
 from typing import Any
@@ -119,16 +121,21 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--robot", default="kairo")
     p.add_argument("--steps", type=int, default=10)
-    p.add_argument("--free", action="store_true", help="free_angular_momentum=True")
-    p.add_argument("--pinv", action="store_true", help="the old pseudo-inverse solver")
-    p.add_argument("--backend", default="daqp")
+    p.add_argument(
+        "--free-angular-momentum", action="store_true", help="L not controlled (else L task on)"
+    )
+    p.add_argument(
+        "--gains", default="{}", help='more IkGains fields as JSON, e.g. \'{"solver": "pinv"}\''
+    )
+    p.add_argument("--no-stabilizer", action="store_true")
     args = p.parse_args()
     gains = IkGains(
-        free_angular_momentum=args.free,
-        solver="pinv" if args.pinv else "qp",
-        qp_backend=args.backend,
+        **{"free_angular_momentum": args.free_angular_momentum, **json.loads(args.gains)}
     )
-    print(json.dumps(walk_with_gains(args.robot, args.steps, gains), indent=1))
+    config = WalkingConfig(stabilizer=not args.no_stabilizer)
+    result = walk_with_gains(args.robot, args.steps, gains, config)
+    result["gains"] = dataclasses.asdict(gains)
+    print(json.dumps(result, indent=1))
 
 
 if __name__ == "__main__":
