@@ -303,22 +303,26 @@ class WholeBodyIK:
     # ---- task pieces ---------------------------------------------------------------------
     def _feet_task(self, targets: WholeBodyTargets) -> tuple[np.ndarray, np.ndarray]:
         """Rows (6 n_feet, nv) and right-hand side of the foot velocity task."""
-        g = self.gains
-        rows, rhs = [], []
-        for side, target in targets.feet.items():
-            pose = self.foot_pose(side)
+        k_f = self.gains.foot
+        n = len(targets.feet)
+        jac = np.empty((6 * n, self.model.nv))
+        rhs = np.empty(6 * n)
+        for k, (side, target) in enumerate(targets.feet.items()):
+            frame = self.foot_frames[side]
+            pose = self.data.oMf[frame]
+            rot = pose.rotation
             rot_ref = _yaw_rotation(float(target.pose_xyz_yaw[3]))
             if target.roll_pitch != (0.0, 0.0):
                 roll, pitch = target.roll_pitch
                 rot_ref = rot_ref @ pin.rpy.rpyToMatrix(roll, pitch, 0.0)
-            pos_err = target.pose_xyz_yaw[:3] - pose.translation
-            rot_err = pose.rotation @ pin.log3(pose.rotation.T @ rot_ref)  # in world
-            twist = np.concatenate(
-                [target.rate_xyz_yaw[:3], [0.0, 0.0, target.rate_xyz_yaw[3]]]
-            ) + g.foot * np.concatenate([pos_err, rot_err])
-            rows.append(self.foot_jacobian(side))
-            rhs.append(twist)
-        return np.vstack(rows), np.concatenate(rhs)
+            row = slice(6 * k, 6 * k + 6)
+            rhs[6 * k : 6 * k + 3] = target.rate_xyz_yaw[:3] + k_f * (
+                target.pose_xyz_yaw[:3] - pose.translation
+            )
+            rhs[6 * k + 3 : 6 * k + 6] = k_f * (rot @ pin.log3(rot.T @ rot_ref))  # in world
+            rhs[6 * k + 5] += target.rate_xyz_yaw[3]
+            jac[row] = pin.getFrameJacobian(self.model, self.data, frame, pin.LOCAL_WORLD_ALIGNED)
+        return jac, rhs
 
     def _waist_task(self, targets: WholeBodyTargets) -> tuple[np.ndarray, np.ndarray]:
         base_rot = self.data.oMi[1].rotation
@@ -327,11 +331,9 @@ class WholeBodyIK:
         return j_base, self.gains.waist * waist_err
 
     def _foot_residual(self, jac: np.ndarray, rhs: np.ndarray, v: np.ndarray, dt: float) -> float:
-        err = (jac @ v - rhs).reshape(-1, 6)  # (n_feet, 6)
-        per_foot = np.linalg.norm(err[:, :3], axis=1) + self._sole_half_length * np.linalg.norm(
-            err[:, 3:], axis=1
-        )
-        return float(per_foot.max() * dt)
+        err = (jac @ v - rhs).reshape(-1, 2, 3)  # (n_feet, linear | angular, 3)
+        norms = np.sqrt(np.einsum("fki,fki->fk", err, err))  # (n_feet, 2)
+        return float((norms[:, 0] + self._sole_half_length * norms[:, 1]).max() * dt)
 
     # ---- one tick ------------------------------------------------------------------------
     def solve(self, targets: WholeBodyTargets, dt: float) -> IkResult:
