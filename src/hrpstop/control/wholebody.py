@@ -24,15 +24,19 @@ base twist in the base frame) solves one quadratic program
   :attr:`IkGains.free_angular_momentum` drops the L rows (Kajita's "free" components).
 * The feet are equality constraints: the top priority. The upper body (the joints
   off every base-to-sole chain, :mod:`hrpstop.control.kinematic_structure`) holds
-  half-sitting only through a weak posture term, so it is free to realise L:
-  the arms swing and the chest turns against the legs.
+  half-sitting (kept :attr:`IkGains.posture_clearance` inside each range) only
+  through a weak posture term, so it is free to realise L: the arms swing and the
+  chest turns against the legs.
+* **Default: L free** (``free_angular_momentum=True``), chosen by measurement: the
+  L task halves the angular momentum of a walk but costs support margin, and TALOS
+  falls at most of the weights tried (``docs/rmc.md``).
 * Joint position and velocity limits are bounds of the same QP. When they cannot
   hold together with the feet, the QP is solved again with the feet as a heavily
   weighted cost; the foot-task residual of every solve is reported
   (:attr:`IkResult.foot_task_residual`), never hidden.
 
-``IkGains(solver="pinv")`` keeps the previous two-level damped pseudo-inverse (CoM
-task, velocity scaling and position clipping) for comparison.
+``IkGains(solver="pinv", free_angular_momentum=True)`` keeps the previous two-level
+damped pseudo-inverse (CoM task, velocity scaling and position clipping) for comparison.
 """
 
 from __future__ import annotations
