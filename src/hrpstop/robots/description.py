@@ -19,7 +19,9 @@ from hrpstop.robots import names
 
 __all__ = [
     "HALF_SITTING_KEY",
+    "HRP2_VL",
     "VELOCITY_LIMITS_NUMERIC",
+    "VL_MARGIN",
     "GaitSuggestion",
     "RobotDescription",
     "ServoGains",
@@ -30,16 +32,22 @@ HALF_SITTING_KEY = "half_sitting"
 """Name of the MJCF keyframe holding the half-sitting posture (base on the floor)."""
 VELOCITY_LIMITS_NUMERIC = "velocity_limits"
 """Name of the MJCF custom numeric holding joint velocity limits, actuator order [rad] / [s]."""
+HRP2_VL = 0.05  # [m] the paper's permissible ZMP error V_L for HRP-2's sole
+VL_MARGIN = 0.005  # [m] kept between V_L and the sole's nearest edge
 
 
 @dataclass(frozen=True)
 class SoleGeometry:
-    """Rectangular sole, in the sole frame (origin below the ankle, x forward).
+    """Rectangular sole, in the sole frame (origin at the sole reference point, x forward).
+
+    The reference point is the sole site: below the ankle unless the robot
+    file gives an offset (see :func:`hrpstop.robots.mjcf_parts.add_foot`).
 
     Attributes:
         length: heel-to-toe length [m].
         width: side-to-side width [m]; the sole is centred laterally on the ankle.
-        ankle_to_heel: distance from the sole-frame origin back to the heel edge [m].
+        ankle_to_heel: distance from the sole-frame origin (the reference
+            point) back to the heel edge [m].
     """
 
     length: float  # [m]
@@ -69,6 +77,11 @@ class SoleGeometry:
         """Corners of the sole in the sole frame, counter-clockwise (x, y) [m], shape (4, 2)."""
         back, front, half = -self.ankle_to_heel, self.ankle_to_toe, 0.5 * self.width
         return np.array([[back, -half], [front, -half], [front, half], [back, half]])
+
+    @property
+    def nearest_edge(self) -> float:
+        """Distance from the sole-frame origin to the nearest edge of the sole [m]."""
+        return min(self.ankle_to_heel, self.ankle_to_toe, 0.5 * self.width)
 
     def to_dict(self) -> dict[str, float]:
         """The three defining figures, as plain floats [m]."""
@@ -135,6 +148,9 @@ class RobotDescription:
         com_height: centre of mass above the floor at half-sitting [m].
         gait: a gait that suits the robot.
         feet: names of each foot's bodies, sites and sensors (left, right).
+        leg_joint_names: the actuated joints on the kinematic paths from the
+            base to the feet (found from the model's structure, not from names).
+        source: the robot file the description was read from ("" if none).
     """
 
     name: str
@@ -155,6 +171,8 @@ class RobotDescription:
     com_height: float  # [m]
     gait: GaitSuggestion
     feet: tuple[names.FootNames, names.FootNames] = field(default=names.FEET)
+    leg_joint_names: tuple[str, ...] = ()
+    source: str = ""
 
     def __post_init__(self) -> None:
         n = len(self.joint_names)
@@ -168,6 +186,45 @@ class RobotDescription:
             value = getattr(self, key)
             if not (math.isfinite(value) and value > 0):
                 raise RobotError(f"robot {self.name!r}: {key}={value!r} must be finite and > 0")
+        if self.sole.nearest_edge <= VL_MARGIN:
+            raise RobotError(
+                f"robot {self.name!r}: the sole reference point is {self.sole.nearest_edge} m "
+                f"from the nearest sole edge; it must be more than {VL_MARGIN} m inside"
+            )
+        unknown = [j for j in self.leg_joint_names if j not in self.joint_names]
+        if unknown:
+            raise RobotError(
+                f"robot {self.name!r}: leg joints {unknown} are not actuated joints; "
+                f"joints: {', '.join(self.joint_names)}"
+            )
+
+    @property
+    def upper_body_joint_names(self) -> tuple[str, ...]:
+        """Actuated joints not on a base-to-foot path (torso, head, arms), in joint order."""
+        legs = set(self.leg_joint_names)
+        return tuple(j for j in self.joint_names if j not in legs)
+
+    @property
+    def upper_body_joint_indices(self) -> tuple[int, ...]:
+        """Indices in ``joint_names`` of :attr:`upper_body_joint_names`."""
+        legs = set(self.leg_joint_names)
+        return tuple(i for i, j in enumerate(self.joint_names) if j not in legs)
+
+    @property
+    def default_vl(self) -> float:
+        """Permissible ZMP error V_L for this sole [m].
+
+        The distance from the sole reference point to the sole's nearest edge,
+        less :data:`VL_MARGIN`, and at most the paper's :data:`HRP2_VL`: kairo
+        (nearest edge 0.059 m, the heel) keeps 0.05 m; a sole 6 cm wide gets
+        0.025 m.
+        """
+        return float(min(HRP2_VL, self.sole.nearest_edge - VL_MARGIN))
+
+    @property
+    def map_tc_max(self) -> float:
+        """Latest stop-command time of the criteria map's grid: the end of single support [s]."""
+        return self.gait.single_support
 
     @property
     def dof(self) -> int:

@@ -29,9 +29,11 @@ from hrpstop.robots.scene import build_scene
 __all__ = [
     "describe_mjcf",
     "joint_mapping",
+    "leg_joints",
     "mujoco_model",
     "new_data",
     "pinocchio_model",
+    "suggest_gait",
 ]
 
 
@@ -108,6 +110,21 @@ def _standing_height(model: mujoco.MjModel) -> float:
     return float(top - sole_z)
 
 
+def leg_joints(model: mujoco.MjModel) -> tuple[str, ...]:
+    """Hinge joints on the kinematic paths from the root to either foot body, in model order."""
+    on_path: set[int] = set()
+    for foot in names.FEET:
+        body = model.body(foot.foot_body).id
+        while body > 0:
+            on_path.add(body)
+            body = int(model.body_parentid[body])
+    return tuple(
+        model.joint(j).name
+        for j in range(model.njnt)
+        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE and int(model.jnt_bodyid[j]) in on_path
+    )
+
+
 def describe_mjcf(
     *,
     name: str,
@@ -116,13 +133,16 @@ def describe_mjcf(
     base_body: str,
     torso_body: str,
     sole: SoleGeometry,
-    gait: GaitSuggestion,
+    gait: GaitSuggestion | None = None,
+    source: str = "",
 ) -> RobotDescription:
     """Read a :class:`RobotDescription` from a robot MJCF written by hrpstop's builders.
 
     Joint names, ranges, servo gains, half-sitting and velocity limits come
     from the file (actuators, ``half_sitting`` keyframe, ``velocity_limits``
-    numeric); mass, standing height and CoM height are computed from it.
+    numeric); mass, standing height and CoM height are computed from it, and
+    the leg joints from its kinematic structure (:func:`leg_joints`). Without a
+    ``gait``, one is suggested from the legs (:func:`suggest_gait`).
 
     Raises:
         RobotError: if the file lacks what hrpstop's builders put in it.
@@ -130,7 +150,10 @@ def describe_mjcf(
     path = Path(mjcf_path)
     if not path.is_file():
         raise RobotError(f"robot {name!r}: MJCF file {path} does not exist")
-    model = mujoco.MjModel.from_xml_path(str(path))
+    try:
+        model = mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as error:
+        raise RobotError(f"robot {name!r}: MuJoCo cannot load {path}: {error}") from None
     try:
         key = model.key(HALF_SITTING_KEY)
         velocity = np.array(model.numeric(VELOCITY_LIMITS_NUMERIC).data)
@@ -159,6 +182,8 @@ def describe_mjcf(
     half_sitting = tuple(float(data.qpos[model.jnt_qposadr[model.joint(j).id]]) for j in joints)
     left = names.LEFT
     ankle_height = float(data.site(left.ankle_ft_site).xpos[2] - data.site(left.sole_site).xpos[2])
+    if gait is None:
+        gait = suggest_gait(model, data)
     return RobotDescription(
         name=name,
         title=title,
@@ -177,4 +202,39 @@ def describe_mjcf(
         height=_standing_height(model),
         com_height=float(data.subtree_com[0][2]),
         gait=gait,
+        leg_joint_names=tuple(j for j in leg_joints(model) if j in joints),
+        source=source,
+    )
+
+
+SINGLE_SUPPORT_PER_TIME_CONSTANT = 2.85  # kairo (HRP-2) 0.8 s over its √(z_c / g) = 0.28 s
+STEP_LENGTH_PER_LEG = 0.24  # kairo (HRP-2) 0.2 m step over its 0.83 m from first leg joint to sole
+
+
+def suggest_gait(model: mujoco.MjModel, data: mujoco.MjData) -> GaitSuggestion:
+    """A gait scaled from the paper's HRP-2 gait by the legs of the robot at half-sitting.
+
+    * step width: the lateral distance between the two sole sites;
+    * step length: :data:`STEP_LENGTH_PER_LEG` x the leg length (hip-to-sole
+      height of the first leg joint above the sole, legs straight);
+    * single support: :data:`SINGLE_SUPPORT_PER_TIME_CONSTANT` x √(z_c / g),
+      rounded to 5 ms; double support 0.1 s.
+
+    ``data`` must hold the half-sitting state after ``mj_kinematics`` and ``mj_comPos``.
+    """
+    from hrpstop.constants import GRAVITY
+
+    left, right = (data.site(f.sole_site).xpos for f in names.FEET)
+    straight = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, straight)
+    first_leg_joint = leg_joints(model)[0]
+    hip_z = straight.xanchor[model.joint(first_leg_joint).id][2]
+    leg = float(hip_z - straight.site(names.LEFT.sole_site).xpos[2])
+    com_height = float(data.subtree_com[0][2])
+    single = round(SINGLE_SUPPORT_PER_TIME_CONSTANT * np.sqrt(com_height / GRAVITY) / 0.005) * 0.005
+    return GaitSuggestion(
+        step_length=round(STEP_LENGTH_PER_LEG * leg, 3),
+        single_support=float(single),
+        double_support=0.1,
+        step_width=round(float(abs(left[1] - right[1])), 4),
     )

@@ -37,6 +37,7 @@ __all__ = [
     "SOLE_GEOM_GROUP",
     "VISUAL_GEOM_GROUP",
     "JointSpec",
+    "SoleContact",
     "add_fall_geom",
     "add_foot",
     "add_imu_site",
@@ -92,6 +93,33 @@ class JointSpec:
         if not low <= self.half_sitting <= high:
             raise RobotError(
                 f"joint {self.name!r}: half-sitting {self.half_sitting} outside range {self.range}"
+            )
+
+
+@dataclass(frozen=True)
+class SoleContact:
+    """Contact parameters of the sole boxes (MuJoCo's meaning; see its documentation).
+
+    Attributes:
+        friction: sliding, torsional and rolling friction coefficients.
+        solref: (time constant [s], damping ratio) of the contact constraint.
+        solimp: (d0, dwidth, width [m], midpoint, power) impedance of the constraint.
+    """
+
+    friction: tuple[float, float, float] = (SOLE_FRICTION, 0.005, 0.0001)
+    solref: tuple[float, float] = (0.02, 1.0)  # ([s], [-])
+    solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
+
+    def __post_init__(self) -> None:
+        if len(self.friction) != 3 or not all(f >= 0 for f in self.friction):
+            raise RobotError(f"contact.friction={self.friction}: need 3 coefficients >= 0")
+        if self.friction[0] <= 0:
+            raise RobotError(f"contact.friction[0]={self.friction[0]} must be > 0 (sliding)")
+        if len(self.solref) != 2 or not self.solref[0] > 0:
+            raise RobotError(f"contact.solref={self.solref}: need (timeconst > 0, dampratio)")
+        if len(self.solimp) != 5 or not 0 < self.solimp[0] <= self.solimp[1] < 1:
+            raise RobotError(
+                f"contact.solimp={self.solimp}: need 5 values with 0 < d0 <= dwidth < 1"
             )
 
 
@@ -169,8 +197,18 @@ def add_foot(
     mass: float,
     com: Sequence[float],
     inertia: Sequence[float],
+    *,
+    sole_offset: Sequence[float] = (0.0, 0.0),
+    contact: SoleContact | None = None,
+    pos: Sequence[float] = (0.0, 0.0, 0.0),
+    quat_wxyz: Sequence[float] = (1.0, 0.0, 0.0, 0.0),
 ) -> mujoco.MjsBody:
     """Add the welded foot body: box sole, ankle F/T site, sole site.
+
+    The sole site (the foot frame the controller targets) is on the sole
+    bottom at ``sole_offset`` from the point below the ankle; the F/T site is
+    directly above it at the ankle's height, so the sensor-to-sole distance is
+    ``ankle_height`` whatever the offset.
 
     Args:
         ankle_roll_body: the last leg link (after the ankle-roll joint); its
@@ -181,27 +219,38 @@ def add_foot(
         mass: mass of the foot below the F/T sensor [kg] (may be 0).
         com: its centre of mass in the foot frame [m].
         inertia: its principal inertia [kg m²].
+        sole_offset: sole reference point (x, y) from the ankle, foot frame [m].
+        contact: sole contact parameters (None: friction 1, MuJoCo's solref/solimp).
+        pos: the ankle centre in ``ankle_roll_body`` [m].
+        quat_wxyz: the foot axes in ``ankle_roll_body`` (w, x, y, z).
 
     Returns:
         The foot body.
     """
-    body = ankle_roll_body.add_body(name=foot.foot_body, pos=[0, 0, 0])
+    body = ankle_roll_body.add_body(name=foot.foot_body, pos=list(pos))
+    if tuple(quat_wxyz) != (1.0, 0.0, 0.0, 0.0):
+        body.quat = list(quat_wxyz)
     # An explicit inertial even when massless: Pinocchio needs one on every body.
     set_inertial(body, mass, com, inertia)
-    center_x = float(sole.center_in_sole[0])
-    body.add_geom(
+    dx, dy = (float(v) for v in sole_offset)
+    center_x = float(sole.center_in_sole[0]) + dx
+    geom = body.add_geom(
         name=foot.sole_geom,
         type=mujoco.mjtGeom.mjGEOM_BOX,
         size=[0.5 * sole.length, 0.5 * sole.width, 0.5 * SOLE_THICKNESS],
-        pos=[center_x, 0, -ankle_height + 0.5 * SOLE_THICKNESS],
+        pos=[center_x, dy, -ankle_height + 0.5 * SOLE_THICKNESS],
         contype=2,
         conaffinity=3,
         group=SOLE_GEOM_GROUP,
         friction=[SOLE_FRICTION, 0.005, 0.0001],
         rgba=[0.2, 0.2, 0.25, 1.0],
     )
-    body.add_site(name=foot.ankle_ft_site, pos=[0, 0, 0], size=[0.01, 0.01, 0.01])
-    body.add_site(name=foot.sole_site, pos=[0, 0, -ankle_height], size=[0.01, 0.01, 0.01])
+    if contact is not None:
+        geom.friction = list(contact.friction)
+        geom.solref = list(contact.solref)
+        geom.solimp = list(contact.solimp)
+    body.add_site(name=foot.ankle_ft_site, pos=[dx, dy, 0], size=[0.01, 0.01, 0.01])
+    body.add_site(name=foot.sole_site, pos=[dx, dy, -ankle_height], size=[0.01, 0.01, 0.01])
     return body
 
 
