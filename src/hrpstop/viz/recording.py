@@ -46,15 +46,63 @@ ENTITIES = (
 )
 
 
-def _blueprint() -> rrb.Blueprint:
+# Series colours, shared by the 3-D points and the plots (RGB).
+COLOR_MEASURED = (230, 60, 40)
+COLOR_REFERENCE = (40, 90, 230)
+COLOR_PREDICTED = (240, 170, 30)
+COLOR_POLYGON = (110, 110, 110)
+
+
+def _robot_extent(model: mujoco.MjModel) -> tuple[np.ndarray, float]:
+    """Centre of the robot's geoms at its first keyframe (or qpos0) and its height [m]."""
+    data = mujoco.MjData(model)
+    if model.nkey:
+        mujoco.mj_resetDataKeyframe(model, data, 0)
+    mujoco.mj_kinematics(model, data)
+    tops, bottoms, centers = [], [], []
+    for g in range(model.ngeom):
+        if model.geom_bodyid[g] == 0:
+            continue
+        rot = data.geom_xmat[g].reshape(3, 3)
+        center = data.geom_xpos[g] + rot @ model.geom_aabb[g, :3]
+        half_z = np.abs(rot[2]) @ model.geom_aabb[g, 3:]
+        tops.append(center[2] + half_z)
+        bottoms.append(center[2] - half_z)
+        centers.append(center)
+    if not centers:
+        return np.zeros(3), 1.0
+    return np.mean(centers, axis=0), float(max(tops) - min(bottoms))
+
+
+def _blueprint(model: mujoco.MjModel | None = None) -> rrb.Blueprint:
+    """The default layout: the 3-D scene framing the whole robot, ZMP plots, events.
+
+    The 3-D eye looks at the robot from its front-left, far enough that a
+    robot of the model's height fills about two thirds of the view, and tracks
+    the floating base so a walk stays in the frame.
+    """
+    eye = None
+    if model is not None and model.nbody > 1:
+        center, height = _robot_extent(model)
+        target = [float(center[0]), float(center[1]), 0.45 * height]
+        distance = 1.9 * height
+        eye = rrb.EyeControls3D(
+            kind=rrb.Eye3DKind.Orbital,
+            position=[target[0] + 0.75 * distance, target[1] + 0.55 * distance, 0.9 * height],
+            look_target=target,
+            eye_up=[0.0, 0.0, 1.0],
+            tracking_entity=f"world/robot/{model.body(1).name or 1}",
+        )
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(name="robot", origin="world"),
+            rrb.Spatial3DView(name="robot", origin="world", eye_controls=eye),
             rrb.Vertical(
                 rrb.TimeSeriesView(name="ZMP x [m]", origin="plots/zmp_x"),
                 rrb.TimeSeriesView(name="ZMP y [m]", origin="plots/zmp_y"),
                 rrb.TextLogView(name="events", origin="events"),
+                row_shares=[2, 2, 1],
             ),
+            column_shares=[3, 2],
         ),
         collapse_panels=True,
     )
@@ -74,13 +122,32 @@ class TrialRecorder:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._tmp = self.path.with_name(f".{self.path.name}.partial")
         self.rec = rr.RecordingStream("hrpstop")
-        self.rec.save(self._tmp, default_blueprint=_blueprint())
+        self.rec.save(self._tmp, default_blueprint=_blueprint(model))
         self.model = model
         self.body_every = body_every
         self._tick = 0
         self._bodies = [b for b in range(1, model.nbody)]
         self._body_paths = {b: f"world/robot/{model.body(b).name or b}" for b in self._bodies}
         self._log_geoms()
+        self._log_series_styles()
+
+    def _log_series_styles(self) -> None:
+        """Name and colour each plotted series once (static), so the legend reads."""
+        styles = {
+            "measured": (COLOR_MEASURED, 2.0),
+            "reference": (COLOR_REFERENCE, 2.0),
+            "predicted": (COLOR_PREDICTED, 1.5),
+            "polygon_min": (COLOR_POLYGON, 1.0),
+            "polygon_max": (COLOR_POLYGON, 1.0),
+        }
+        for axis in ("zmp_x", "zmp_y"):
+            for series, (color, width) in styles.items():
+                name = series.replace("_", " ")
+                self.rec.log(
+                    f"plots/{axis}/{series}",
+                    rr.SeriesLines(colors=[color], widths=[width], names=[name]),
+                    static=True,
+                )
 
     def _log_geoms(self) -> None:
         m = self.model
@@ -150,17 +217,17 @@ class TrialRecorder:
         if np.all(np.isfinite(zmp_measured)):
             rec.log(
                 "world/zmp/measured",
-                rr.Points3D([[*zmp_measured, z0]], colors=[[230, 60, 40]], radii=0.01),
+                rr.Points3D([[*zmp_measured, z0]], colors=[COLOR_MEASURED], radii=0.015),
             )
             rec.log("plots/zmp_x/measured", rr.Scalars(zmp_measured[0]))
             rec.log("plots/zmp_y/measured", rr.Scalars(zmp_measured[1]))
         rec.log(
             "world/zmp/reference",
-            rr.Points3D([[*zmp_reference, z0]], colors=[[40, 90, 230]], radii=0.008),
+            rr.Points3D([[*zmp_reference, z0]], colors=[COLOR_REFERENCE], radii=0.012),
         )
         rec.log(
             "world/zmp/predicted",
-            rr.Points3D([[*zmp_cart, z0]], colors=[[240, 170, 30]], radii=0.006),
+            rr.Points3D([[*zmp_cart, z0]], colors=[COLOR_PREDICTED], radii=0.009),
         )
         rec.log("plots/zmp_x/reference", rr.Scalars(zmp_reference[0]))
         rec.log("plots/zmp_y/reference", rr.Scalars(zmp_reference[1]))
@@ -178,7 +245,9 @@ class TrialRecorder:
             rec.log(
                 "world/support_polygon",
                 rr.LineStrips3D(
-                    [np.column_stack([ring, np.full(len(ring), z0)])], colors=[[30, 30, 30]]
+                    [np.column_stack([ring, np.full(len(ring), z0)])],
+                    colors=[[30, 30, 30]],
+                    radii=[0.004],
                 ),
             )
             rec.log("plots/zmp_x/polygon_min", rr.Scalars(polygon[:, 0].min()))
