@@ -1,4 +1,4 @@
-"""``hrpstop replay PATH``: open a trial recording in the Rerun viewer, or check its entities."""
+"""``hrpstop replay PATH``: open a recording in the Rerun viewer, check it, or screenshot it."""
 
 from __future__ import annotations
 
@@ -16,7 +16,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="validate the entities (robot, CoM, ZMP, polygon, feet, events), no viewer",
     )
-    p.add_argument("--json", action="store_true", help="print the check as JSON")
+    p.add_argument(
+        "--screenshot",
+        metavar="PNG",
+        default=None,
+        help="serve the recording with Rerun's web viewer, open it in headless Chromium "
+        "(/usr/bin/chromium) and save what it shows (takes 30 s to minutes without a GPU)",
+    )
+    p.add_argument(
+        "--wait",
+        type=float,
+        default=300.0,
+        help="with --screenshot: longest wait for the viewer to load [s] (default 300)",
+    )
+    p.add_argument("--json", action="store_true", help="print the check or screenshot as JSON")
     p.set_defaults(func=_run)
 
 
@@ -59,6 +72,18 @@ def _run(args: argparse.Namespace) -> int:
     path = Path(args.path)
     if not path.is_file():
         raise ConfigError(f"recording {path} does not exist; make one with `hrpstop stop --rrd`")
+    if args.screenshot:
+        from hrpstop.errors import check_positive
+        from hrpstop.viz.screenshot import screenshot_recording
+
+        check_positive("--wait", args.wait)
+        stats = screenshot_recording(path, args.screenshot, wait=args.wait)
+        report = {"path": str(path), "screenshot": args.screenshot, **stats.to_dict()}
+        if args.json:
+            emit_json(report)
+        else:
+            print(f"wrote {args.screenshot} ({stats.width}x{stats.height} px)")
+        return 0
     if args.check:
         try:
             report = check_recording(str(path))

@@ -279,6 +279,18 @@ def robot_file_config(path: Path | str) -> HumanoidUrdfConfig:
         k: _number(path, f"locked_joints.{k}", v) for k, v in data.get("locked_joints", {}).items()
     }
     half_sitting = {k: v for k, v in _half_sitting(path, data, srdf).items() if k not in locked}
+    from hrpstop.robots.urdf_loader import _structure, load_urdf
+
+    # Check the names against the URDF before anything reads its structure.
+    _structure(
+        load_urdf(urdf),
+        HumanoidUrdfConfig(
+            name=name, urdf_path=urdf, base_link=base, ankle_links=ankles,
+            ankle_height=ankle_height, sole=sole, half_sitting=half_sitting,
+            locked_joints=locked, head_link=data.get("head_link"),
+            fall_links={k: 0.0 for k in data.get("fall_links", {})},
+        ),
+    )  # fmt: skip
     classes, per_joint, armature = _servo(path, data, urdf, base, ankles, srdf)
     contact = None
     if "contact" in data:

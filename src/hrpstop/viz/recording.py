@@ -126,7 +126,15 @@ class TrialRecorder:
         self.model = model
         self.body_every = body_every
         self._tick = 0
-        self._bodies = [b for b in range(1, model.nbody)]
+        self._buffer: dict[str, list] = {
+            key: []
+            for key in (
+                "body_time", "body_pos", "body_quat_xyzw", "time", "zmp_measured",
+                "zmp_reference", "zmp_predicted", "com_measured", "com_reference", "polygon",
+                "feet",
+            )
+        }  # fmt: skip
+        self._bodies = list(range(1, model.nbody))
         self._body_paths = {b: f"world/robot/{model.body(b).name or b}" for b in self._bodies}
         self._log_geoms()
         self._log_series_styles()
@@ -200,62 +208,115 @@ class TrialRecorder:
         polygon: np.ndarray,
         feet_targets: np.ndarray,
     ) -> None:
-        """Log one control tick (positions in world [m])."""
-        rec = self.rec
-        rec.set_time("sim_time", duration=time)
+        """Record one control tick (positions in world [m]); written at :meth:`close`.
+
+        Ticks are buffered and sent as one column per entity when the file is
+        closed: a few dozen large chunks load in the web viewer in seconds,
+        where tens of thousands of one-row chunks took minutes.
+        """
+        buf = self._buffer
         if self._tick % self.body_every == 0:
-            for b in self._bodies:
-                rec.log(
+            buf["body_time"].append(time)
+            buf["body_pos"].append(np.array(data.xpos[self._bodies]))
+            buf["body_quat_xyzw"].append(quat_wxyz_to_xyzw(np.array(data.xquat[self._bodies])))
+        self._tick += 1
+        buf["time"].append(time)
+        buf["zmp_measured"].append(np.asarray(zmp_measured, float)[:2].copy())
+        buf["zmp_reference"].append(np.asarray(zmp_reference, float)[:2].copy())
+        buf["zmp_predicted"].append(np.asarray(zmp_cart, float)[:2].copy())
+        buf["com_measured"].append(np.asarray(com_measured, float)[:3].copy())
+        buf["com_reference"].append(np.asarray(com_reference, float)[:3].copy())
+        buf["polygon"].append(np.asarray(polygon, float).copy())
+        buf["feet"].append(np.asarray(feet_targets, float)[:, :3].copy())
+
+    def _flush_ticks(self) -> None:
+        """Send the buffered ticks as columns (one chunk per entity)."""
+        buf, rec = self._buffer, self.rec
+        if buf["body_time"]:
+            index = [rr.TimeColumn("sim_time", duration=np.array(buf["body_time"]))]
+            pos = np.stack(buf["body_pos"])  # (n, bodies, 3)
+            quat_xyzw = np.stack(buf["body_quat_xyzw"])  # (n, bodies, 4)
+            for k, b in enumerate(self._bodies):
+                rec.send_columns(
                     self._body_paths[b],
-                    rr.Transform3D(
-                        translation=data.xpos[b],
-                        quaternion=rr.Quaternion(xyzw=quat_wxyz_to_xyzw(data.xquat[b])),
+                    indexes=index,
+                    columns=rr.Transform3D.columns(
+                        translation=pos[:, k], quaternion=quat_xyzw[:, k]
                     ),
                 )
-        self._tick += 1
+        if not buf["time"]:
+            return
+        times = np.array(buf["time"])
         z0 = 0.002
-        if np.all(np.isfinite(zmp_measured)):
-            rec.log(
-                "world/zmp/measured",
-                rr.Points3D([[*zmp_measured, z0]], colors=[COLOR_MEASURED], radii=0.015),
+
+        def points(path: str, xyz: np.ndarray, keep: np.ndarray, color, radius: float) -> None:
+            if not keep.any():
+                return
+            rec.log(path, rr.Points3D.from_fields(colors=[color], radii=[radius]), static=True)
+            rec.send_columns(
+                path,
+                indexes=[rr.TimeColumn("sim_time", duration=times[keep])],
+                columns=rr.Points3D.columns(positions=xyz[keep]),
             )
-            rec.log("plots/zmp_x/measured", rr.Scalars(zmp_measured[0]))
-            rec.log("plots/zmp_y/measured", rr.Scalars(zmp_measured[1]))
-        rec.log(
-            "world/zmp/reference",
-            rr.Points3D([[*zmp_reference, z0]], colors=[COLOR_REFERENCE], radii=0.012),
+
+        def scalars(path: str, values: np.ndarray, keep: np.ndarray) -> None:
+            if keep.any():
+                rec.send_columns(
+                    path,
+                    indexes=[rr.TimeColumn("sim_time", duration=times[keep])],
+                    columns=rr.Scalars.columns(scalars=values[keep]),
+                )
+
+        every = np.ones(len(times), dtype=bool)
+        on_floor = lambda xy: np.column_stack([xy, np.full(len(xy), z0)])  # noqa: E731
+        series = {
+            "measured": np.stack(buf["zmp_measured"]),
+            "reference": np.stack(buf["zmp_reference"]),
+            "predicted": np.stack(buf["zmp_predicted"]),
+        }
+        colors = {
+            "measured": (COLOR_MEASURED, 0.015),
+            "reference": (COLOR_REFERENCE, 0.012),
+            "predicted": (COLOR_PREDICTED, 0.009),
+        }
+        for name, xy in series.items():
+            keep = np.all(np.isfinite(xy), axis=1)
+            points(f"world/zmp/{name}", on_floor(xy), keep, *colors[name])
+            scalars(f"plots/zmp_x/{name}", xy[:, 0], keep)
+            scalars(f"plots/zmp_y/{name}", xy[:, 1], keep)
+        points("world/com/measured", np.stack(buf["com_measured"]), every, (20, 160, 60), 0.015)
+        points(
+            "world/com/reference", np.stack(buf["com_reference"]), every, (120, 120, 120), 0.01
         )
-        rec.log(
-            "world/zmp/predicted",
-            rr.Points3D([[*zmp_cart, z0]], colors=[COLOR_PREDICTED], radii=0.009),
-        )
-        rec.log("plots/zmp_x/reference", rr.Scalars(zmp_reference[0]))
-        rec.log("plots/zmp_y/reference", rr.Scalars(zmp_reference[1]))
-        rec.log("plots/zmp_x/predicted", rr.Scalars(zmp_cart[0]))
-        rec.log("plots/zmp_y/predicted", rr.Scalars(zmp_cart[1]))
-        rec.log(
-            "world/com/measured", rr.Points3D([com_measured], colors=[[20, 160, 60]], radii=0.015)
-        )
-        rec.log(
-            "world/com/reference",
-            rr.Points3D([com_reference], colors=[[120, 120, 120]], radii=0.01),
-        )
-        if polygon.shape[0] >= 3:
-            ring = np.vstack([polygon, polygon[:1]])
+        feet = np.stack(buf["feet"])  # (n, 2, 3)
+        for i, side in enumerate(("left", "right")):
+            points(f"world/feet/{side}", feet[:, i], every, (90, 90, 90), 0.012)
+        polygons = buf["polygon"]
+        keep = np.array([p.ndim == 2 and p.shape[0] >= 3 for p in polygons])
+        if keep.any():
+            rings = [np.vstack([p, p[:1]]) for p, k in zip(polygons, keep, strict=True) if k]
+            strips = [on_floor(ring[:, :2]) for ring in rings]
             rec.log(
                 "world/support_polygon",
-                rr.LineStrips3D(
-                    [np.column_stack([ring, np.full(len(ring), z0)])],
-                    colors=[[30, 30, 30]],
-                    radii=[0.004],
-                ),
+                rr.LineStrips3D.from_fields(colors=[(30, 30, 30)], radii=[0.004]),
+                static=True,
             )
-            rec.log("plots/zmp_x/polygon_min", rr.Scalars(polygon[:, 0].min()))
-            rec.log("plots/zmp_x/polygon_max", rr.Scalars(polygon[:, 0].max()))
-            rec.log("plots/zmp_y/polygon_min", rr.Scalars(polygon[:, 1].min()))
-            rec.log("plots/zmp_y/polygon_max", rr.Scalars(polygon[:, 1].max()))
-        for i, side in enumerate(("left", "right")):
-            rec.log(f"world/feet/{side}", rr.Points3D([feet_targets[i, :3]], radii=0.012))
+            rec.send_columns(
+                "world/support_polygon",
+                indexes=[rr.TimeColumn("sim_time", duration=times[keep])],
+                columns=rr.LineStrips3D.columns(strips=strips).partition([1] * len(strips)),
+            )
+            bounds = np.array([[r[:, 0].min(), r[:, 0].max(), r[:, 1].min(), r[:, 1].max()]
+                               for r in rings])  # fmt: skip
+            kept = np.flatnonzero(keep)
+            mask = np.zeros(len(times), dtype=bool)
+            mask[kept] = True
+            full = np.full((len(times), 4), np.nan)
+            full[kept] = bounds
+            scalars("plots/zmp_x/polygon_min", full[:, 0], mask)
+            scalars("plots/zmp_x/polygon_max", full[:, 1], mask)
+            scalars("plots/zmp_y/polygon_min", full[:, 2], mask)
+            scalars("plots/zmp_y/polygon_max", full[:, 3], mask)
 
     def event(self, time: float, text: str) -> None:
         """Log a text annotation at ``time`` [s]."""
@@ -263,7 +324,8 @@ class TrialRecorder:
         self.rec.log("events", rr.TextLog(text))
 
     def close(self) -> Path:
-        """Finish the file and move it into place."""
+        """Write the buffered ticks, finish the file and move it into place."""
+        self._flush_ticks()
         self.rec.flush()
         self.rec.disconnect()
         os.replace(self._tmp, self.path)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -46,6 +47,8 @@ CHROMIUM = "/usr/bin/chromium"
 """Debian's Chromium (``apt-get install chromium``)."""
 CHROMIUM_ARGS = ("--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader")
 """WebGL without a GPU: ANGLE on SwiftShader."""
+MIN_SERIES_PIXELS = 0.002
+"""Least fraction of the plot area each of the measured and reference ZMP curves covers."""
 
 
 @dataclass(frozen=True)
@@ -59,6 +62,9 @@ class ScreenshotStats:
         busy_columns: fraction of 16 px-wide vertical bands, in the image's
             middle 80 % height, whose standard deviation exceeds 8 grey levels.
         busy_rows: the same for 16 px-high horizontal bands.
+        measured_pixels: fraction of the plot area (the right 38 % of the
+            image, 6-78 % of its height) drawn in the measured-ZMP red.
+        reference_pixels: the same for the reference-ZMP blue.
     """
 
     width: int
@@ -66,6 +72,8 @@ class ScreenshotStats:
     distinct_colors: int
     busy_columns: float
     busy_rows: float
+    measured_pixels: float
+    reference_pixels: float
 
     def to_dict(self) -> dict[str, float]:
         """Plain values."""
@@ -75,6 +83,8 @@ class ScreenshotStats:
             "distinct_colors": self.distinct_colors,
             "busy_columns": self.busy_columns,
             "busy_rows": self.busy_rows,
+            "measured_pixels": self.measured_pixels,
+            "reference_pixels": self.reference_pixels,
         }
 
 
@@ -90,26 +100,35 @@ def image_stats(rgb: np.ndarray) -> ScreenshotStats:
     band = 16
     cols = [grey[:, x : x + band].std() > 8 for x in range(0, w - band + 1, band)]
     rows = [grey[y : y + band].std() > 8 for y in range(0, grey.shape[0] - band + 1, band)]
+    plots = rgb[int(0.06 * h) : int(0.78 * h), int(0.62 * w) :].astype(int)
+    r, g, b = plots[..., 0], plots[..., 1], plots[..., 2]
+    red = (r > 180) & (g < 110) & (b < 110)  # COLOR_MEASURED (230, 60, 40)
+    blue = (b > 170) & (r < 110) & (g < 150)  # COLOR_REFERENCE (40, 90, 230)
     return ScreenshotStats(
         width=w,
         height=h,
         distinct_colors=int(np.unique(keys).size),
         busy_columns=float(np.mean(cols)),
         busy_rows=float(np.mean(rows)),
+        measured_pixels=float(red.mean()),
+        reference_pixels=float(blue.mean()),
     )
 
 
 def blueprint_shown(stats: ScreenshotStats) -> bool:
-    """Whether a screenshot shows the blueprint's views rather than the loading screen.
+    """Whether a screenshot shows the blueprint with its data, not the loading screen.
 
-    The loading screen is a flat dark page with a small logo and a spinner in
-    its centre: few colours, and only the central bands are busy. The
-    blueprint's 3-D view (grid, robot, polygon), time-series plots (lines,
-    axes, labels) and text log fill the width and the height with detail.
-    The thresholds (at least 60 % of the bands busy both ways, at least 40
-    colours) were read off screenshots of both (see ``tests/test_viewer.py``).
+    The loading screen ("Loading data source", a spinner on a plain page) and
+    a blueprint whose data has not arrived (empty plot grids) have no
+    coloured curves. The loaded blueprint's ZMP plots (right-hand column)
+    draw the measured ZMP in red and the reference in blue: both must cover
+    at least :data:`MIN_SERIES_PIXELS` of the plot area. Calibrated on
+    screenshots of a 4-step stop trial: loading screen 0 / 0, empty plots
+    0 / 0, first 0.1 s loaded 0.004 / 0.003, fully loaded 0.013 / 0.009.
     """
-    return stats.busy_columns >= 0.6 and stats.busy_rows >= 0.6 and stats.distinct_colors >= 40
+    return (
+        stats.measured_pixels >= MIN_SERIES_PIXELS and stats.reference_pixels >= MIN_SERIES_PIXELS
+    )
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
@@ -143,27 +162,71 @@ def _wait_for_port(port: int, process: subprocess.Popen, timeout: float) -> None
 
 
 @contextlib.contextmanager
+def _file_server(path: Path) -> Iterator[str]:
+    """Serve the one file ``path`` over HTTP on a free local port; yield its URL."""
+    import functools
+    import tempfile
+    import threading
+    from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
+
+    class Handler(SimpleHTTPRequestHandler):
+        def end_headers(self) -> None:
+            self.send_header("Access-Control-Allow-Origin", "*")  # the viewer is another port
+            super().end_headers()
+
+        def log_message(self, *args: object) -> None:
+            pass
+
+    with tempfile.TemporaryDirectory(prefix="hrpstop-rrd-") as folder:
+        name = "recording.rrd"
+        os.symlink(path.resolve(), Path(folder) / name)  # only this file is reachable
+        server = ThreadingHTTPServer(
+            ("127.0.0.1", 0), functools.partial(Handler, directory=folder)
+        )
+        thread = threading.Thread(target=server.serve_forever, daemon=True)
+        thread.start()
+        try:
+            yield f"http://127.0.0.1:{server.server_address[1]}/{name}"
+        finally:
+            server.shutdown()
+            server.server_close()
+
+
+@contextlib.contextmanager
 def _served(rrd: Path) -> Iterator[str]:
-    """Serve ``rrd`` with Rerun's web viewer; yield the viewer's URL."""
+    """Host Rerun's web viewer for ``rrd``; yield the URL that opens the recording.
+
+    ``rerun PATH --web-viewer`` hosts the viewer and streams the file over its
+    gRPC proxy; the page is pointed at the same file over plain HTTP instead,
+    which loaded a 4-step trial in about 150 s here where the proxy had shown
+    none of its data after 150 s (a loaded 2-core machine, no GPU).
+    """
+    from urllib.parse import quote
+
     web_port, grpc_port = _free_port(), _free_port()
     command = [
         _rerun_executable(), str(rrd), "--web-viewer", "--renderer", "webgl",
         "--web-viewer-port", str(web_port), "--port", str(grpc_port), "--bind", "127.0.0.1",
     ]  # fmt: skip
     env = dict(os.environ, BROWSER="true")  # never try to open a desktop browser
+    # A session of its own: the `rerun` script starts the viewer binary as a child,
+    # and ending the script alone would leave the binary serving.
     process = subprocess.Popen(
-        command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env
-    )
+        command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+        start_new_session=True,
+    )  # fmt: skip
     try:
-        _wait_for_port(web_port, process, timeout=60.0)
-        proxy = f"rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc_port}%2Fproxy"
-        yield f"http://127.0.0.1:{web_port}/?url={proxy}&renderer=webgl"
+        with _file_server(rrd) as file_url:
+            _wait_for_port(web_port, process, timeout=60.0)
+            yield f"http://127.0.0.1:{web_port}/?url={quote(file_url, safe='')}&renderer=webgl"
     finally:
-        process.terminate()
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, signal.SIGTERM)
         try:
             process.wait(timeout=10)
         except subprocess.TimeoutExpired:
-            process.kill()
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(process.pid, signal.SIGKILL)
             process.wait()
 
 
@@ -171,8 +234,8 @@ def screenshot_recording(
     rrd: str | os.PathLike[str],
     png: str | os.PathLike[str],
     *,
-    wait: float = 60.0,
-    size: tuple[int, int] = (1600, 900),
+    wait: float = 300.0,
+    size: tuple[int, int] = (1280, 720),
     chromium: str = CHROMIUM,
     loading_png: str | os.PathLike[str] | None = None,
 ) -> ScreenshotStats:
@@ -262,5 +325,4 @@ def screenshot_recording(
         )
     with atomic_path(png) as tmp:
         tmp.write_bytes(shot)
-    assert stats is not None
-    return stats
+    return stats  # type: ignore[return-value]  # shown implies a capture
