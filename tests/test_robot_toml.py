@@ -351,3 +351,16 @@ def test_every_error_is_in_the_family(tmp_path):
     path = write_biped(tmp_path, knee_limit=False)
     with pytest.raises(HrpstopError):
         get_robot(path)
+
+
+def test_example_g1_file_a_real_urdf_with_origin_less_joints():
+    """Unitree G1's URDF has a fixed joint without <origin> (pelvis_contour_joint)."""
+    from hrpstop.robots.consistency import compare_engines
+
+    robot = get_robot(Path(__file__).resolve().parents[1] / "models" / "g1" / "g1.toml")
+    assert robot.dof == 29
+    assert robot.mass == pytest.approx(33.34, abs=0.01)
+    assert robot.sole.to_dict() == {"length": 0.17, "width": 0.06, "ankle_to_heel": 0.085}
+    assert robot.ankle_height == pytest.approx(0.035, abs=1e-6)
+    assert robot.default_vl == pytest.approx(0.025)
+    assert compare_engines(robot).max_frame_error < 1e-9

@@ -4,7 +4,7 @@ Typical use::
 
     from hrpstop.robots import get_robot, mujoco_model, new_data, pinocchio_model
 
-    robot = get_robot("kairo")  # or "talos"; list_robots() names them all
+    robot = get_robot("kairo")  # or "talos", or "path/to/robot.toml"; see list_robots()
     model = mujoco_model(robot)  # scene: robot on a floor, 1 ms step (cached)
     data = new_data(robot)  # at the half-sitting keyframe
     pin_model = pinocchio_model(robot)
@@ -19,11 +19,19 @@ from hrpstop.robots.description import (
 )
 from hrpstop.robots.loading import joint_mapping, mujoco_model, new_data, pinocchio_model
 from hrpstop.robots.mapping import JointMapping
-from hrpstop.robots.registry import DEFAULT_ROBOT, get_robot, list_robots
+from hrpstop.robots.registry import (
+    DEFAULT_ROBOT,
+    ENTRY_POINT_GROUP,
+    get_robot,
+    list_robots,
+    register_robot,
+    robot_from_file,
+)
 from hrpstop.robots.scene import build_scene, build_scene_spec
 
 __all__ = [
     "DEFAULT_ROBOT",
+    "ENTRY_POINT_GROUP",
     "GaitSuggestion",
     "JointMapping",
     "RobotDescription",
@@ -37,4 +45,6 @@ __all__ = [
     "mujoco_model",
     "new_data",
     "pinocchio_model",
+    "register_robot",
+    "robot_from_file",
 ]

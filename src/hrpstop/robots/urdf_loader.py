@@ -500,7 +500,9 @@ def infer_sole(
     bottom = float(cloud[:, 2].min())
     patch = cloud[cloud[:, 2] <= bottom + tolerance]
     (x0, y0), (x1, y1) = patch[:, :2].min(axis=0), patch[:, :2].max(axis=0)
-    length, width = float(x1 - x0), float(y1 - y0)
+    # Rounded to 0.1 mm: the collision primitives are not more precise than that.
+    x0, x1, y0, y1 = (round(float(v), 4) for v in (x0, x1, y0, y1))
+    length, width = round(x1 - x0, 4), round(y1 - y0, 4)
     if length < 0.02 or width < 0.02:
         raise RobotError(
             f"URDF {path}: the lowest collision points of {ankle_link!r} span only "
@@ -511,9 +513,9 @@ def infer_sole(
             f"URDF {path}: the foot's lowest collision point is {bottom:.3f} m above the "
             f"ankle of {ankle_link!r}; the ankle link's z axis must point up"
         )
-    sole = SoleGeometry(length=length, width=width, ankle_to_heel=0.5 * length)
-    offset = (float(0.5 * (x0 + x1)), float(0.5 * (y0 + y1)))
-    return sole, -bottom, offset
+    sole = SoleGeometry(length=length, width=width, ankle_to_heel=round(0.5 * length, 5))
+    offset = (round(0.5 * (x0 + x1), 5), round(0.5 * (y0 + y1), 5))
+    return sole, round(-bottom, 5), offset
 
 
 def convert_urdf(config: HumanoidUrdfConfig, directory: Path | str | None = None) -> Path:
