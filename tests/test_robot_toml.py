@@ -201,6 +201,7 @@ def test_robot_check_cli_reports_engines_and_standing(tmp_path, capsys):
             r"joint 'slider' has type 'prismatic'",
         ),
         ({"extra": _joint("ghost", "pelvis", "nowhere")}, r"refers to link 'nowhere'"),
+        ({"extra": _joint("loop", "l_foot", "pelvis")}, r"link 'pelvis' is the child of two|cycle"),
     ],
 )  # fmt: skip
 def test_broken_urdfs_are_robot_errors_naming_file_and_element(tmp_path, broken, match):

@@ -244,8 +244,20 @@ def _structure(urdf: Any, config: HumanoidUrdfConfig) -> tuple[dict, dict[str, l
                     f"URDF {path}: joint {joint.name!r} refers to link {end!r}, "
                     "which the file does not define"
                 )
+        if joint.child in parent_of:
+            raise RobotError(
+                f"URDF {path}: link {joint.child!r} is the child of two joints "
+                f"(parents {parent_of[joint.child]!r} and {joint.parent!r}); a URDF is a tree"
+            )
         children.setdefault(joint.parent, []).append(joint)
         parent_of[joint.child] = joint.parent
+    for start in parent_of:
+        link, visited = start, {start}
+        while link in parent_of:
+            link = parent_of[link]
+            if link in visited:
+                raise RobotError(f"URDF {path}: the joints above link {start!r} form a cycle")
+            visited.add(link)
     wanted = {"base link": config.base_link}
     wanted.update(
         {f"{s} ankle link": a for s, a in zip(names.SIDES, config.ankle_links, strict=True)}
@@ -283,6 +295,8 @@ def _reachable_mass(links: dict, children: dict[str, list], root: str) -> tuple[
     seen, stack = set(), [root]
     while stack:
         link = stack.pop()
+        if link in seen:
+            continue  # a cycle; _structure reports it
         seen.add(link)
         stack.extend(j.child for j in children.get(link, []))
     mass = lambda link: 0.0 if link.inertial is None else float(link.inertial.mass)  # noqa: E731
