@@ -139,7 +139,8 @@ class RobotDescription:
         position_limits: joint ranges (low, high) [rad].
         servo_gains: position-servo gains of each joint.
         base_body: free-floating base body (the waist, holding the IMU).
-        torso_body: the chest / torso body whose orientation the walker keeps upright.
+        torso_body: the chest / torso body (the obstacle rangefinder mounts on it; the
+            walking controller does not use it yet).
         base_height: waist origin above the floor at half-sitting [m].
         sole: sole geometry (same for both feet).
         ankle_height: ankle joint centre above the sole bottom [m].
