@@ -365,3 +365,19 @@ def test_example_g1_file_a_real_urdf_with_origin_less_joints():
     assert robot.ankle_height == pytest.approx(0.035, abs=1e-6)
     assert robot.default_vl == pytest.approx(0.025)
     assert compare_engines(robot).max_frame_error < 1e-9
+
+
+def test_mjcf_robot_file_in_hrpstop_conventions(tmp_path):
+    """A robot file may name an MJCF that already has hrpstop's sites, sensors and keyframe."""
+    kairo_xml = Path(__file__).resolve().parents[1] / "models" / "kairo" / "kairo.xml"
+    path = tmp_path / "k2.toml"
+    path.write_text(
+        f'name = "k2"\nmjcf = "{kairo_xml}"\nbase_link = "waist"\ntorso_link = "chest"\n'
+        "[sole]\nlength = 0.2172\nwidth = 0.138\nankle_to_heel = 0.059\n"
+        "[gait]\nsingle_support = 0.7\n"
+    )
+    robot = get_robot(path)
+    kairo = get_robot("kairo")
+    assert robot.joint_names == kairo.joint_names and robot.mass == kairo.mass
+    assert robot.gait.single_support == 0.7 and robot.map_tc_max == 0.7
+    assert robot.leg_joint_names == kairo.leg_joint_names
