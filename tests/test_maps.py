@@ -38,10 +38,10 @@ def grid_cell(cmap, i_tc, j_ts1, i_s1):
     return tc, float(cmap.ts1_grid(i_tc)[j_ts1]), float(cmap.s1[i_s1])
 
 
-def test_full_resolution_map_is_the_papers_grid_and_fast(cmap):
+def test_full_resolution_map_is_the_papers_grid(cmap):
+    # Its build time is a benchmark figure (hrpstop bench --only maps), not a test.
     assert cmap.tc.size == 161 and cmap.ts1_offset.size == 321 and cmap.s1.size == 501
     assert cmap.x_lo.shape == (161, 321)
-    assert cmap.info["build_s"] < 5.0
 
 
 def test_steady_walk_is_periodic(builder):

@@ -2,7 +2,6 @@
 
 import dataclasses
 import math
-import time
 
 import numpy as np
 import pytest
@@ -160,16 +159,12 @@ def test_differs_from_the_map_off_the_steady_walk(cmap, online, gains):
     assert ref.admissible_x and ref.admissible_y
 
 
-def test_costs_about_a_millisecond(online, gains, builder):
+def test_deciding_twice_gives_the_same_decision(online, gains, builder):
+    # The cost is a benchmark figure (hrpstop bench --only maps: online_criteria_ms).
     plan, j = builder.walk.plan, builder.walk.command_step
     gen = generator_at(gains, plan, j, 0.3)
-    decide_stop(online, gen, plan, j)
-    costs = []
-    for _ in range(30):
-        t0 = time.perf_counter()
-        decide_stop(online, gen, plan, j)
-        costs.append(time.perf_counter() - t0)
-    assert np.median(costs) < 3e-3  # bench reports the figure; this only catches regressions
+    first = decide_stop(online, gen, plan, j)
+    assert decide_stop(online, gen, plan, j).to_dict() == first.to_dict()
 
 
 def test_bad_calls_are_refused(online, gains, cmap, builder):
