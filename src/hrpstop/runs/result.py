@@ -24,6 +24,8 @@ BALANCE_KEYS = (
     "zmp_error_rms",
     "touchdown_error",
     "com_estimation_error_rms",
+    "angular_momentum_rms",
+    "max_foot_task_residual",
 )
 
 

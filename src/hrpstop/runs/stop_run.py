@@ -22,6 +22,7 @@ from hrpstop.control.walking import TickOutput
 from hrpstop.robots.measurement import Measurement
 from hrpstop.runs.judge import BalanceJudge, FailureRules
 from hrpstop.runs.loop import FallJudge, Loop, Observer
+from hrpstop.runs.momentum import MomentumObserver
 from hrpstop.runs.session import Session
 from hrpstop.runs.trace import Trace, TraceObserver
 from hrpstop.stopping.controller import StopController, StopOutcome
@@ -186,9 +187,10 @@ def run_stop(
     """
     tracer = TraceObserver(record=record_trace)
     balance = BalanceJudge()
+    momentum = MomentumObserver()
     judge = FallJudge()
     commander = StopCommander(stopper, trigger, timeout, s1_request)
-    loop = Loop(session, [tracer, *observers, balance, judge, commander]).run()
+    loop = Loop(session, [tracer, *observers, momentum, balance, judge, commander]).run()
     metrics = _metrics(
         session,
         tracer.trace,
@@ -199,7 +201,8 @@ def run_stop(
         judge.reason,
         judge.time,
     )
-    return StopRun(commander.outcome, metrics, tracer.trace, list(loop.events), balance.summary())
+    judged = {**balance.summary(), **momentum.summary()}
+    return StopRun(commander.outcome, metrics, tracer.trace, list(loop.events), judged)
 
 
 def _metrics(

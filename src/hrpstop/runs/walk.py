@@ -18,6 +18,7 @@ from hrpstop.pattern.gait import FootstepPlan, WalkParams
 from hrpstop.robots.description import RobotDescription
 from hrpstop.runs.judge import BalanceJudge, FailureRules
 from hrpstop.runs.loop import FallJudge, Loop, Observer
+from hrpstop.runs.momentum import MomentumObserver
 from hrpstop.runs.session import Session
 from hrpstop.runs.spec import TrialSpec
 from hrpstop.runs.trace import Trace, TraceObserver
@@ -65,8 +66,9 @@ def run_plan(
     controller = session.controller
     duration = (plan.end_time + REST_AFTER) if duration is None else duration
     tracer, balance, judge = TraceObserver(), BalanceJudge(), FallJudge()
+    momentum = MomentumObserver()
     wall = time.perf_counter()
-    loop = Loop(session, [tracer, *observers, balance, judge])
+    loop = Loop(session, [tracer, *observers, momentum, balance, judge])
     loop.run(max_ticks=round(duration / controller.dt))
     wall = time.perf_counter() - wall
     trace = tracer.trace
@@ -92,6 +94,7 @@ def run_plan(
     judged = balance.summary()
     judged.pop("failure_rules")
     summary.update(judged)  # min_support_margin: against the hull of the loaded soles
+    summary.update(momentum.summary())
     return summary, trace
 
 
