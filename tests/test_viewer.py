@@ -18,10 +18,10 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def recording(tmp_path_factory):
-    from hrpstop.runs.trial import run_stop_trial
+    from conftest import stop_row
 
     path = tmp_path_factory.mktemp("viewer") / "stop.rrd"
-    out = run_stop_trial(0.3, step=2, method="map3d", n_steps=4, rrd_path=str(path))
+    out = stop_row(0.3, step=2, method="map3d", n_steps=4, rrd=str(path))
     assert not out["fell"]
     return path
 

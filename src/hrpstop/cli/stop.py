@@ -58,6 +58,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--rrd", default=None, help="write a Rerun recording to this path")
     p.add_argument("--frames", default=None, help="write a filmstrip PNG of MuJoCo renders")
+    p.add_argument(
+        "--angular-momentum-task",
+        action="store_true",
+        help="control the centroidal angular momentum L in the whole-body IK (default: L free)",
+    )
+    p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_run)
 
@@ -66,6 +72,8 @@ def _run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from hrpstop.cli._common import emit_json
+    from hrpstop.control.walking import WalkingConfig
+    from hrpstop.control.wholebody import IkGains
     from hrpstop.errors import ConfigError
     from hrpstop.runs.spec import StopTrigger, TrialSpec
     from hrpstop.runs.trial import run_trial
@@ -101,6 +109,9 @@ def _run(args: argparse.Namespace) -> int:
         disturbance=disturbance,
         map_path=args.map,
         ending=args.ending,
+        controller=WalkingConfig(
+            ik_gains=IkGains(free_angular_momentum=not args.angular_momentum_task)
+        ),
     )
     observers = []
     if args.rrd is not None:
@@ -126,6 +137,18 @@ def _run(args: argparse.Namespace) -> int:
             title=f"{done.trial.robot.name}, {args.method}: stop trial",
         )
         result["frames"] = args.frames
+    if args.video is not None:
+        from hrpstop.viz.video import render_video
+
+        trace = done.run.trace
+        render_video(
+            done.trial.session.sim.model,
+            np.asarray(trace.qpos),
+            np.asarray(trace.time),
+            args.video,
+            size=(480, 360),
+        )
+        result["video"] = args.video
     if args.json:
         emit_json(result)
     else:

@@ -19,6 +19,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--no-stabilizer", action="store_true", help="open loop: no stabilizer")
     p.add_argument("--rrd", default=None, help="write a Rerun recording to this path")
     p.add_argument("--frames", default=None, help="write a filmstrip PNG of MuJoCo renders")
+    p.add_argument(
+        "--angular-momentum-task",
+        action="store_true",
+        help="control the centroidal angular momentum L in the whole-body IK (default: L free)",
+    )
+    p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_run)
 
@@ -31,7 +37,10 @@ def _run(args: argparse.Namespace) -> int:
 
     if args.steps < 1 or args.steps > 100:
         raise ConfigError(f"--steps={args.steps}; valid: 1..100")
-    config = WalkingConfig(stabilizer=not args.no_stabilizer)
+    from hrpstop.control.wholebody import IkGains
+
+    ik = IkGains(free_angular_momentum=not args.angular_momentum_task)
+    config = WalkingConfig(stabilizer=not args.no_stabilizer, ik_gains=ik)
     observers = []
     if args.rrd is not None:
         from hrpstop.viz.rerun_observer import RerunObserver
@@ -56,6 +65,15 @@ def _run(args: argparse.Namespace) -> int:
             title=f"{robot.name}: {args.steps}-step walk",
         )
         summary["frames"] = args.frames
+    if args.video:
+        from hrpstop.robots import loading
+        from hrpstop.robots.registry import get_robot
+        from hrpstop.viz.video import render_video
+
+        arr = trace.arrays()
+        model = loading.mujoco_model(get_robot(args.robot))
+        render_video(model, arr["qpos"], arr["time"], args.video, size=(480, 360))
+        summary["video"] = args.video
     if args.json:
         emit_json(summary)
     else:
