@@ -57,8 +57,12 @@ def test_damping_control_has_the_time_constant_it_is_given():
     errors = []
     for _ in range(round(0.1 / DT)):
         corr = st.update(
-            _meas(cop_left=(err, 0.1)), np.array([0.0, 0.1]), np.array([0.0, 0.1]),
-            np.zeros(2), FEET, SWING_RIGHT,
+            _meas(cop_left=(err, 0.1)),
+            np.array([0.0, 0.1]),
+            np.array([0.0, 0.1]),
+            np.zeros(2),
+            FEET,
+            SWING_RIGHT,
         )
         err = cop0 + KP * corr["left"].pitch / fz  # toe up (pitch < 0) moves the CoP back
         errors.append(err)
@@ -71,8 +75,12 @@ def test_body_inclination_pitches_the_loaded_sole_with_the_waist():
     st = Stabilizer(SOLE, 3.5, 58.0, DT, StabilizerGains(attitude=10.0), ankle_stiffness=KP)
     for _ in range(10):
         corr = st.update(
-            _meas(quat=_quat_wxyz(0.0, 0.01)), np.array([0.0, 0.1]), np.array([0.0, 0.1]),
-            np.zeros(2), FEET, SWING_RIGHT,
+            _meas(quat=_quat_wxyz(0.0, 0.01)),
+            np.array([0.0, 0.1]),
+            np.array([0.0, 0.1]),
+            np.zeros(2),
+            FEET,
+            SWING_RIGHT,
         )
     # The waist leans forward: the sole target pitches forward, which on a flat foot
     # rotates the real body back.

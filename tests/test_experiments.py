@@ -110,8 +110,14 @@ def test_comparison_match_rules():
 
 
 def test_result_round_trip_and_bad_input(tmp_path):
-    r = ExperimentResult("x", "Fig. 0", "t", "cmd", False,
-                         comparisons=[Comparison("k", "q", "m", 0.1, math.nan, 0.01)])
+    r = ExperimentResult(
+        "x",
+        "Fig. 0",
+        "t",
+        "cmd",
+        False,
+        comparisons=[Comparison("k", "q", "m", 0.1, math.nan, 0.01)],
+    )
     back = load_result(write_result(r, tmp_path))
     assert back.comparisons[0].ours is None  # non-finite becomes null, not NaN in JSON
     with pytest.raises(ConfigError, match="status"):

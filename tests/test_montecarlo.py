@@ -148,9 +148,11 @@ def test_interrupted_run_resumes_without_redoing_or_losing_trials(tmp_path):
     summary = json.loads((out / "robustness.json").read_text())
     assert summary["trials"] == 5 and summary["key"] == cfg.key()
     runs = [json.loads(t) for t in (out / "runs.jsonl").read_text().splitlines()]
-    assert [r["trials"] for r in runs] == [2, 2, 1] == [
-        r["trials"] for r in summary["run"]["invocations"]
-    ]
+    assert (
+        [r["trials"] for r in runs]
+        == [2, 2, 1]
+        == [r["trials"] for r in summary["run"]["invocations"]]
+    )
     for m in cfg.methods:
         s = summary["methods"][m]
         assert s["trials"] + summary["walk_fell"] == 5 and s["low"] <= s["rate"] <= s["high"]

@@ -6,14 +6,15 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from hrpstop.control.ik_interface import FootTarget, IkGains, WholeBodyTargets
 from hrpstop.control.kinematic_structure import (
     support_chain_joints,
     trunk_joints,
     upper_body_joints,
 )
 from hrpstop.control.momentum import centroidal_angular_momentum, centroidal_momentum
-from hrpstop.control.walking import half_sitting_configuration
-from hrpstop.control.wholebody import FootTarget, IkGains, WholeBodyIK, WholeBodyTargets
+from hrpstop.control.walking_config import half_sitting_configuration
+from hrpstop.control.wholebody import WholeBodyIK
 from hrpstop.errors import ConfigError, HrpstopError
 from hrpstop.robots import loading
 from hrpstop.robots.registry import get_robot

@@ -5,7 +5,8 @@ import pinocchio as pin
 import pytest
 
 from hrpstop.control.swing import FootTrajectory
-from hrpstop.control.walking import WalkingConfig, WalkingController, half_sitting_configuration
+from hrpstop.control.walking import WalkingController
+from hrpstop.control.walking_config import WalkingConfig, half_sitting_configuration
 from hrpstop.control.wholebody import WholeBodyIK
 from hrpstop.pattern.gait import WalkParams, straight_walk
 from hrpstop.robots import loading

@@ -18,9 +18,10 @@ from typing import Any
 
 import numpy as np
 
+from hrpstop.control.ik_interface import IkGains
 from hrpstop.control.momentum import centroidal_angular_momentum
-from hrpstop.control.walking import WalkingConfig, WalkingController
-from hrpstop.control.wholebody import IkGains
+from hrpstop.control.walking import WalkingController
+from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.pattern.gait import straight_walk
 from hrpstop.robots import loading
 from hrpstop.robots.registry import get_robot

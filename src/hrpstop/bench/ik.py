@@ -28,8 +28,10 @@ def solve_times(
     robot_name: str = "kairo", n_steps: int = 4, variants: dict | None = None
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Per-tick wall and CPU times [ns] of each IK variant on the same recorded targets."""
-    from hrpstop.control.walking import WalkingConfig, WalkingController
-    from hrpstop.control.wholebody import IkGains, WholeBodyIK
+    from hrpstop.control.ik_interface import IkGains
+    from hrpstop.control.walking import WalkingController
+    from hrpstop.control.walking_config import WalkingConfig
+    from hrpstop.control.wholebody import WholeBodyIK
     from hrpstop.pattern.gait import straight_walk
     from hrpstop.robots import loading
     from hrpstop.robots.registry import get_robot

@@ -72,8 +72,8 @@ def _run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from hrpstop.cli._common import emit_json
-    from hrpstop.control.walking import WalkingConfig
-    from hrpstop.control.wholebody import IkGains
+    from hrpstop.control.ik_interface import IkGains
+    from hrpstop.control.walking_config import WalkingConfig
     from hrpstop.errors import ConfigError
     from hrpstop.runs.spec import StopTrigger, TrialSpec
     from hrpstop.runs.trial import run_trial

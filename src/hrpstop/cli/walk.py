@@ -31,13 +31,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from hrpstop.cli._common import emit_json
-    from hrpstop.control.walking import WalkingConfig
+    from hrpstop.control.walking_config import WalkingConfig
     from hrpstop.errors import ConfigError
     from hrpstop.runs.walk import run_walk
 
     if args.steps < 1 or args.steps > 100:
         raise ConfigError(f"--steps={args.steps}; valid: 1..100")
-    from hrpstop.control.wholebody import IkGains
+    from hrpstop.control.ik_interface import IkGains
 
     ik = IkGains(free_angular_momentum=not args.angular_momentum_task)
     config = WalkingConfig(stabilizer=not args.no_stabilizer, ik_gains=ik)

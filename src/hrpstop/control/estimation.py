@@ -114,8 +114,10 @@ class KinematicInertialEstimator:
         q[:3] = base
         com = pin.centerOfMass(self.model, self.data, q).copy()
         raw = (com - self.com) / self.dt if self._started else np.zeros(3)
-        self.com_velocity = raw if not self._started else (
-            self.alpha * raw + (1.0 - self.alpha) * self.com_velocity
+        self.com_velocity = (
+            raw
+            if not self._started
+            else (self.alpha * raw + (1.0 - self.alpha) * self.com_velocity)
         )
         self.com = com
         self._started = True

@@ -234,9 +234,7 @@ def _liftoff_states(
 
 def _z_at(plan: FootstepPlan, j: int, k: int, states: np.ndarray, jerks: np.ndarray) -> np.ndarray:
     support = plan.support_pose(j)
-    z = relative_state(
-        states[:, k].T, states[:, k - 1].T, jerks[:, k - 1], support.xy, support.yaw
-    )
+    z = relative_state(states[:, k].T, states[:, k - 1].T, jerks[:, k - 1], support.xy, support.yaw)
     if plan.steps[j].foot == "left":  # right support: mirror so cycles compare
         z = z * np.array([1.0, -1.0])
     return z

@@ -86,8 +86,7 @@ def plot_stop_trials(
         ax.set_ylabel(f"{name} [m]")
         ax.grid(alpha=0.3)
     axes[0].set_title(
-        "CoM (thick), measured ZMP (thin), reference ZMP (dashed), support polygon extent "
-        "(shaded)",
+        "CoM (thick), measured ZMP (thin), reference ZMP (dashed), support polygon extent (shaded)",
         fontsize=9,
     )
     axes[2].axhline(0, color="r", lw=0.6)

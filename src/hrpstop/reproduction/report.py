@@ -76,9 +76,7 @@ def _environment() -> str:
     return ", ".join(parts)
 
 
-def render_report(
-    results: Sequence[ExperimentResult], out: Path, command: str, quick: bool
-) -> str:
+def render_report(results: Sequence[ExperimentResult], out: Path, command: str, quick: bool) -> str:
     """The markdown report of ``results`` (figure paths relative to ``out``)."""
     lines = [
         "# Reproduction report",

@@ -62,13 +62,19 @@ builds the same file into hrpstop's cache on first use.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import mujoco
 
 from hrpstop.robots import names
 from hrpstop.robots.description import GaitSuggestion, SoleGeometry
+from hrpstop.robots.kairo_joints import (
+    arm_joints,
+    chest_joints,
+    kairo_joints,
+    leg_joints,
+    neck_joints,
+)
 from hrpstop.robots.mjcf_parts import (
     JointSpec,
     add_fall_geom,
@@ -99,7 +105,7 @@ __all__ = [
 
 KAIRO_MJCF_PATH = Path(__file__).resolve().parents[3] / "models" / "kairo" / "kairo.xml"
 """The committed, generated MJCF (repository ``models/kairo/kairo.xml``; absent when installed)."""
-_BUILDER_SOURCES = ("kairo.py", "mjcf_parts.py", "names.py", "description.py")
+_BUILDER_SOURCES = ("kairo.py", "kairo_joints.py", "mjcf_parts.py", "names.py", "description.py")
 
 BASE_BODY = "waist"
 TORSO_BODY = "chest"
@@ -112,11 +118,6 @@ CROTCH_LATERAL = 0.02  # [m] hip roll/pitch centre outward of the hip yaw axis
 HIP_BELOW_WAIST = 0.1213  # [m] hip roll/pitch centre below the waist origin
 WAIST_HALF_SITTING = 0.77  # [m] waist origin above the floor at half-sitting (about)
 KAIRO_SOLE = SoleGeometry(length=0.2172, width=0.138, ankle_to_heel=0.059)
-
-# Half-sitting of HRP-2 [rad].
-HIP_PITCH_HS = -0.4538
-KNEE_HS = 0.8727
-ANKLE_PITCH_HS = -0.4189
 
 KAIRO_GAIT = GaitSuggestion(
     step_length=0.2,  # [m] the paper's gait
@@ -148,93 +149,6 @@ _MASS = {
     "hand": 0.5,
 }
 
-_AX_X = (1.0, 0.0, 0.0)
-_AX_Y = (0.0, 1.0, 0.0)
-_AX_Z = (0.0, 0.0, 1.0)
-
-# Drive classes: (velocity limit [rad]/[s], torque limit [N m], armature [kg m²], kp, kv).
-_LEG_PITCH = (4.0, 300.0, 0.25, 30000.0, 800.0)
-_LEG_OTHER = (4.5, 200.0, 0.15, 30000.0, 800.0)
-_CHEST = (3.0, 200.0, 0.15, 4000.0, 200.0)
-_ARM = (3.5, 80.0, 0.05, 1500.0, 30.0)
-_WRIST = (4.0, 20.0, 0.01, 300.0, 6.0)
-_NECK = (3.0, 15.0, 0.01, 300.0, 6.0)
-
-
-def _joint(
-    name: str,
-    axis: tuple[float, float, float],
-    range_deg: tuple[float, float],
-    drive: tuple[float, float, float, float, float],
-    half_sitting: float = 0.0,
-) -> JointSpec:
-    vel, torque, armature, kp, kv = drive
-    return JointSpec(
-        name=name,
-        axis=axis,
-        range=(math.radians(range_deg[0]), math.radians(range_deg[1])),
-        velocity_limit=vel,
-        torque_limit=torque,
-        armature=armature,
-        kp=kp,
-        kv=kv,
-        half_sitting=half_sitting,
-    )
-
-
-def _mirror(range_deg: tuple[float, float], sign: float) -> tuple[float, float]:
-    """Joint range of a roll/yaw joint on the side with lateral ``sign`` (+1 left)."""
-    return range_deg if sign > 0 else (-range_deg[1], -range_deg[0])
-
-
-def _leg_joints(side: str, sign: float) -> list[JointSpec]:
-    # Ranges after HRP-2's leg joint ranges [deg], left leg; mirrored for the right.
-    return [
-        _joint(f"{side}_hip_yaw", _AX_Z, _mirror((-30, 45), sign), _LEG_OTHER),
-        _joint(f"{side}_hip_roll", _AX_X, _mirror((-20, 35), sign), _LEG_OTHER),
-        _joint(f"{side}_hip_pitch", _AX_Y, (-125, 42), _LEG_PITCH, HIP_PITCH_HS),
-        _joint(f"{side}_knee", _AX_Y, (-2, 150), _LEG_PITCH, KNEE_HS),
-        _joint(f"{side}_ankle_pitch", _AX_Y, (-75, 42), _LEG_PITCH, ANKLE_PITCH_HS),
-        _joint(f"{side}_ankle_roll", _AX_X, _mirror((-35, 20), sign), _LEG_OTHER),
-    ]
-
-
-def _arm_joints(side: str, sign: float) -> list[JointSpec]:
-    return [
-        _joint(f"{side}_shoulder_pitch", _AX_Y, (-180, 60), _ARM, 0.2618),
-        _joint(f"{side}_shoulder_roll", _AX_X, _mirror((-10, 95), sign), _ARM, sign * 0.1745),
-        _joint(f"{side}_shoulder_yaw", _AX_Z, _mirror((-90, 90), sign), _ARM),
-        _joint(f"{side}_elbow", _AX_Y, (-135, 0), _ARM, -0.5236),
-        _joint(f"{side}_wrist_yaw", _AX_Z, _mirror((-90, 90), sign), _WRIST),
-        _joint(f"{side}_wrist_pitch", _AX_Y, (-90, 90), _WRIST),
-    ]
-
-
-def _chest_joints() -> list[JointSpec]:
-    return [
-        _joint("chest_yaw", _AX_Z, (-45, 45), _CHEST),
-        _joint("chest_pitch", _AX_Y, (-5, 60), _CHEST),
-    ]
-
-
-def _neck_joints() -> list[JointSpec]:
-    return [
-        _joint("neck_yaw", _AX_Z, (-45, 45), _NECK),
-        _joint("neck_pitch", _AX_Y, (-30, 45), _NECK),
-    ]
-
-
-def kairo_joints() -> list[JointSpec]:
-    """Kairo's actuated joints in actuator order: legs (left, right), chest, neck, arms."""
-    return [
-        *_leg_joints("left", 1.0),
-        *_leg_joints("right", -1.0),
-        *_chest_joints(),
-        *_neck_joints(),
-        *_arm_joints("left", 1.0),
-        *_arm_joints("right", -1.0),
-    ]
-
 
 def _link(
     spec: mujoco.MjSpec,
@@ -260,7 +174,7 @@ def _capsule(body: mujoco.MjsBody, start: list[float], end: list[float], radius:
 
 def _build_leg(spec: mujoco.MjSpec, waist: mujoco.MjsBody, foot: names.FootNames, sign: float):
     side = foot.side
-    j = {spec_.name.removeprefix(f"{side}_"): spec_ for spec_ in _leg_joints(side, sign)}
+    j = {spec_.name.removeprefix(f"{side}_"): spec_ for spec_ in leg_joints(side, sign)}
     m = _MASS
     hip_yaw = _link(
         spec, waist, f"{side}_hip_yaw_link", (0, sign * HIP_YAW_LATERAL, 0), j["hip_yaw"],
@@ -302,7 +216,7 @@ def _build_leg(spec: mujoco.MjSpec, waist: mujoco.MjsBody, foot: names.FootNames
 
 
 def _build_arm(spec: mujoco.MjSpec, chest: mujoco.MjsBody, side: str, sign: float):
-    j = {spec_.name.removeprefix(f"{side}_"): spec_ for spec_ in _arm_joints(side, sign)}
+    j = {spec_.name.removeprefix(f"{side}_"): spec_ for spec_ in arm_joints(side, sign)}
     m = _MASS
     upper, fore = 0.25, 0.25  # [m] upper arm and forearm lengths
     sp = _link(
@@ -352,7 +266,7 @@ def build_kairo_spec() -> mujoco.MjSpec:
     joints = _build_leg(spec, waist, names.LEFT, 1.0)
     joints += _build_leg(spec, waist, names.RIGHT, -1.0)
 
-    chest_j = {j.name: j for j in _chest_joints()}
+    chest_j = {j.name: j for j in chest_joints()}
     chest_yaw = _link(
         spec, waist, "chest_yaw_link", (0, 0, 0.1), chest_j["chest_yaw"], "chest_yaw_link",
         (0, 0, 0.03), box_inertia(m["chest_yaw_link"], (0.12, 0.16, 0.06)),
@@ -367,7 +281,7 @@ def build_kairo_spec() -> mujoco.MjSpec:
     )
     joints += [chest_j["chest_yaw"], chest_j["chest_pitch"]]
 
-    neck_j = {j.name: j for j in _neck_joints()}
+    neck_j = {j.name: j for j in neck_joints()}
     neck = _link(
         spec, chest, "neck_yaw_link", (0, 0, 0.434), neck_j["neck_yaw"], "neck_yaw_link",
         (0, 0, 0.02), box_inertia(m["neck_yaw_link"], (0.05, 0.05, 0.05)),

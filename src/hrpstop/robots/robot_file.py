@@ -65,7 +65,7 @@ from hrpstop.errors import ConfigError, RobotError
 from hrpstop.robots.description import RobotDescription, SoleGeometry
 from hrpstop.robots.mjcf_parts import SoleContact
 from hrpstop.robots.resources import resolve_data_path
-from hrpstop.robots.urdf_loader import HumanoidUrdfConfig, ServoClass
+from hrpstop.robots.urdf_config import HumanoidUrdfConfig, ServoClass
 
 __all__ = [
     "REFERENCE_MASS",
@@ -151,7 +151,7 @@ def _sole(path: Path, data: Mapping[str, Any], urdf: Path | None, ankle_link: st
     if sole.get("infer", False):
         if urdf is None or ankle_link is None:
             raise RobotError(f"robot file {path}: [sole] infer needs a URDF")
-        from hrpstop.robots.urdf_loader import infer_sole
+        from hrpstop.robots.urdf_reading import infer_sole
 
         geometry, ankle_height, offset = infer_sole(urdf, ankle_link)
         return geometry, ankle_height, offset
@@ -220,10 +220,11 @@ def _servo(
         return tuple(classes), {}, armature
     if not table.get("scale_by_mass", True):
         raise RobotError(f"robot file {path}: [servo] needs classes or scale_by_mass = true")
-    from hrpstop.robots.urdf_loader import _reachable_mass, _structure_of, load_urdf
+    from hrpstop.robots.urdf_loader import _reachable_mass
+    from hrpstop.robots.urdf_reading import link_tree, load_urdf
 
     urdf_model = load_urdf(urdf)
-    links, children, parent_joint = _structure_of(urdf_model)
+    links, children, parent_joint = link_tree(urdf_model)
     mass, _ = _reachable_mass(links, children, base)
     scale = mass / REFERENCE_MASS
     legs: set[str] = set()
@@ -279,7 +280,8 @@ def robot_file_config(path: Path | str) -> HumanoidUrdfConfig:
         k: _number(path, f"locked_joints.{k}", v) for k, v in data.get("locked_joints", {}).items()
     }
     half_sitting = {k: v for k, v in _half_sitting(path, data, srdf).items() if k not in locked}
-    from hrpstop.robots.urdf_loader import _structure, load_urdf
+    from hrpstop.robots.urdf_loader import _structure
+    from hrpstop.robots.urdf_reading import load_urdf
 
     # Check the names against the URDF before anything reads its structure.
     _structure(

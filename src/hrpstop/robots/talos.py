@@ -21,7 +21,7 @@ from pathlib import Path
 
 from hrpstop.robots import resources
 from hrpstop.robots.description import GaitSuggestion, RobotDescription, SoleGeometry
-from hrpstop.robots.urdf_loader import HumanoidUrdfConfig
+from hrpstop.robots.urdf_config import HumanoidUrdfConfig
 
 __all__ = [
     "TALOS_FILE",

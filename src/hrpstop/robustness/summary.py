@@ -40,10 +40,10 @@ REFERENCE = "map3d"
 TC_BINS = 4  # [1] bins of the command time over single support
 
 
-
 def _failed(result: dict[str, Any]) -> bool:
     """A method's trial failed by the balance rule (lines written before it: it fell)."""
     return bool(result.get("failed", result["fell"]))
+
 
 def push_edges(cfg: Any, bins: int) -> list[float]:
     """Bin edges [N s] over the spec's push range (one bin for a constant push)."""

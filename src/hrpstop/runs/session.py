@@ -21,7 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from hrpstop.control.walking import TickOutput, WalkingConfig, WalkingController
+from hrpstop.control.walking import TickOutput, WalkingController
+from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.errors import SimulationError
 from hrpstop.pattern.gait import FootstepPlan
 from hrpstop.robots import loading

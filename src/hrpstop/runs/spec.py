@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from hrpstop.control.walking import WalkingConfig
+from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.errors import ConfigError
 from hrpstop.pattern.ending import StopEnding
 from hrpstop.pattern.gait import FootstepPlan, WalkParams, straight_walk

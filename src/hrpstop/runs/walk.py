@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from hrpstop.control.walking import WalkingConfig
+from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.pattern.gait import FootstepPlan, WalkParams
 from hrpstop.robots.description import RobotDescription
 from hrpstop.runs.judge import BalanceJudge, FailureRules

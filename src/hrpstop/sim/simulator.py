@@ -33,10 +33,14 @@ def _hull8(points: np.ndarray) -> np.ndarray:
     def half(seq: list) -> list:
         out: list = []
         for p in seq:
-            while len(out) >= 2 and (
-                (out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
-                - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])
-            ) <= 1e-15:
+            while (
+                len(out) >= 2
+                and (
+                    (out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
+                    - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])
+                )
+                <= 1e-15
+            ):
                 out.pop()
             out.append(p)
         return out
@@ -244,8 +248,12 @@ class Simulator:
         """What :meth:`_feet_fast` computes, through :class:`~hrpstop.sim.sensing.FeetSensing`."""
         meas = self.sensing.measure(self.data)
         contact = self.sensing.soles_in_contact(self.model, self.data)
-        return (meas.force_in_world, meas.zmp_in_world, contact,
-                self.sensing.sole_corners_in_world(self.data))
+        return (
+            meas.force_in_world,
+            meas.zmp_in_world,
+            contact,
+            self.sensing.sole_corners_in_world(self.data),
+        )
 
     def _gyro(self) -> np.ndarray:
         """Angular velocity of the waist in its own frame [rad/s] (a perfect gyro)."""

@@ -24,7 +24,6 @@ from hrpstop.sim.sensing import FeetSensing, contact_cop_in_world, signed_distan
 __all__ = ["FallDetector", "StandResult", "run_standing"]
 
 
-
 class FallDetector:
     """Decides whether the robot has fallen, by :class:`~hrpstop.sim.failure.FallCriteria`."""
 

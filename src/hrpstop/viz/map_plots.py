@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -25,20 +26,11 @@ def _clip(cmap: CriteriaMap, v: np.ndarray) -> np.ndarray:
     return out
 
 
-def plot_all(cmap: CriteriaMap, out_dir: str | os.PathLike[str]) -> list[Path]:
-    """Write every figure into ``out_dir``; return the paths."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+def _plot_fig4(plt: Any, cmap: CriteriaMap, out: Path) -> list[Path]:
+    """Fig. 4: the previous method's 2-D map."""
     cfg = cmap.config
-    paths = []
     s1lo, s1hi = float(cmap.s1[0]), float(cmap.s1[-1])
-
-    # Fig. 4: the previous method's 2-D map.
+    paths = []
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     lo, hi = np.clip(cmap.lo_2d, s1lo, s1hi), np.clip(cmap.hi_2d, s1lo, s1hi)
     ax.fill_between(cmap.tc, lo, hi, color="tab:green", alpha=0.35, label="admissible")
@@ -54,8 +46,14 @@ def plot_all(cmap: CriteriaMap, out_dir: str | os.PathLike[str]) -> list[Path]:
     ax.legend(loc="lower right")
     paths.append(_save(fig, out / "fig4_criteria_2d.png"))
     plt.close(fig)
+    return paths
 
-    # Fig. 6: backward and forward boundary surfaces of the 3-D x map.
+
+def _plot_fig6_surfaces(plt: Any, cmap: CriteriaMap, out: Path) -> list[Path]:
+    """Fig. 6 (a, b): the backward and forward boundary surfaces of the 3-D x map."""
+    cfg = cmap.config
+    s1lo, s1hi = float(cmap.s1[0]), float(cmap.s1[-1])
+    paths = []
     tt, oo = np.meshgrid(cmap.tc, cmap.ts1_offset, indexing="ij")
     ts1 = tt + oo
     for name, arr, title, safe in (
@@ -75,8 +73,13 @@ def plot_all(cmap: CriteriaMap, out_dir: str | os.PathLike[str]) -> list[Path]:
         ax.view_init(elev=25, azim=-130)
         paths.append(_save(fig, out / name))
         plt.close(fig)
+    return paths
 
-    # Fig. 6 (c): the same as maps (readable boundaries).
+
+def _plot_fig6_maps(plt: Any, cmap: CriteriaMap, out: Path) -> list[Path]:
+    """Fig. 6 (c): the same boundaries as maps (readable)."""
+    s1lo, s1hi = float(cmap.s1[0]), float(cmap.s1[-1])
+    paths = []
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6), sharey=True)
     for ax, arr, title in ((axes[0], cmap.x_lo, "backward"), (axes[1], cmap.x_hi, "forward")):
         z = _clip(cmap, arr)
@@ -86,8 +89,14 @@ def plot_all(cmap: CriteriaMap, out_dir: str | os.PathLike[str]) -> list[Path]:
     axes[0].set_ylabel("$T_{s1} - t_c$ [s]")
     paths.append(_save(fig, out / "fig6c_boundaries_map.png"))
     plt.close(fig)
+    return paths
 
-    # Fig. 7: y criterion.
+
+def _plot_fig7(plt: Any, cmap: CriteriaMap, out: Path) -> list[Path]:
+    """Fig. 7: the y criterion."""
+    cfg = cmap.config
+    paths = []
+    tt, oo = np.meshgrid(cmap.tc, cmap.ts1_offset, indexing="ij")
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
     mask = cmap.y_mask
     ok = np.where(mask, 1.0, np.nan)
@@ -111,8 +120,15 @@ def plot_all(cmap: CriteriaMap, out_dir: str | os.PathLike[str]) -> list[Path]:
     ax.legend(loc="upper right", fontsize=8)
     paths.append(_save(fig, out / "fig7_criteria_y.png"))
     plt.close(fig)
+    return paths
 
-    # Fig. 8: minimum step length.
+
+def _plot_fig8(plt: Any, cmap: CriteriaMap, out: Path) -> list[Path]:
+    """Fig. 8: the minimum step length."""
+    cfg = cmap.config
+    s1lo, s1hi = float(cmap.s1[0]), float(cmap.s1[-1])
+    paths = []
+    ms = cmap.min_step
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     ax.plot(cmap.tc, ms["s1_at_ts1_max"], "k-", lw=2, label="using max($T_{s1}$)")
     ax.plot(cmap.tc, ms["s1_at_ts1_min"], "k-", lw=0.8, label="using min($T_{s1}$)")
@@ -131,8 +147,14 @@ def plot_all(cmap: CriteriaMap, out_dir: str | os.PathLike[str]) -> list[Path]:
     ax.legend(loc="lower right")
     paths.append(_save(fig, out / "fig8_min_step.png"))
     plt.close(fig)
+    return paths
 
-    # Figs. 9, 10: slices.
+
+def _plot_slices(plt: Any, cmap: CriteriaMap, out: Path) -> list[Path]:
+    """Figs. 9 and 10: slices of the map at t_c = 0.2 and 0.4 s."""
+    cfg = cmap.config
+    s1lo, s1hi = float(cmap.s1[0]), float(cmap.s1[-1])
+    paths = []
     for tc, name in ((0.2, "fig9_slice_tc0.20.png"), (0.4, "fig10_slice_tc0.40.png")):
         if not cmap.tc[0] - 1e-9 <= tc <= cmap.tc[-1] + 1e-9:
             continue
@@ -162,4 +184,26 @@ def plot_all(cmap: CriteriaMap, out_dir: str | os.PathLike[str]) -> list[Path]:
         ax.legend(loc="upper right", fontsize=8)
         paths.append(_save(fig, out / name))
         plt.close(fig)
+    return paths
+
+
+def plot_all(cmap: CriteriaMap, out_dir: str | os.PathLike[str]) -> list[Path]:
+    """Write every figure into ``out_dir``; return the paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths: list[Path] = []
+    for plot in (
+        _plot_fig4,
+        _plot_fig6_surfaces,
+        _plot_fig6_maps,
+        _plot_fig7,
+        _plot_fig8,
+        _plot_slices,
+    ):
+        paths += plot(plt, cmap, out)
     return paths

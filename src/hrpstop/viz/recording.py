@@ -285,9 +285,7 @@ class TrialRecorder:
             scalars(f"plots/zmp_x/{name}", xy[:, 0], keep)
             scalars(f"plots/zmp_y/{name}", xy[:, 1], keep)
         points("world/com/measured", np.stack(buf["com_measured"]), every, (20, 160, 60), 0.015)
-        points(
-            "world/com/reference", np.stack(buf["com_reference"]), every, (120, 120, 120), 0.01
-        )
+        points("world/com/reference", np.stack(buf["com_reference"]), every, (120, 120, 120), 0.01)
         feet = np.stack(buf["feet"])  # (n, 2, 3)
         for i, side in enumerate(("left", "right")):
             points(f"world/feet/{side}", feet[:, i], every, (90, 90, 90), 0.012)

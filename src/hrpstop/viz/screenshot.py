@@ -180,9 +180,7 @@ def _file_server(path: Path) -> Iterator[str]:
     with tempfile.TemporaryDirectory(prefix="hrpstop-rrd-") as folder:
         name = "recording.rrd"
         os.symlink(path.resolve(), Path(folder) / name)  # only this file is reachable
-        server = ThreadingHTTPServer(
-            ("127.0.0.1", 0), functools.partial(Handler, directory=folder)
-        )
+        server = ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(Handler, directory=folder))
         thread = threading.Thread(target=server.serve_forever, daemon=True)
         thread.start()
         try:
@@ -272,9 +270,7 @@ def screenshot_recording(
     try:
         from playwright.sync_api import sync_playwright
     except ImportError as error:
-        raise ConfigError(
-            "playwright is not installed; `pip install 'hrpstop[viewer]'`"
-        ) from error
+        raise ConfigError("playwright is not installed; `pip install 'hrpstop[viewer]'`") from error
     import base64
     import io
 

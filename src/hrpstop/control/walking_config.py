@@ -1,0 +1,91 @@
+"""The walking controller's configuration, and the robot figures it derives.
+
+:class:`WalkingConfig` holds the pattern generator's parameters (``preview``) and
+switches the controller's loops; :func:`cart_table_height` is the robot's z_c at
+:func:`half_sitting_configuration` when the configuration gives none.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from hrpstop.constants import CONTROL_DT
+from hrpstop.errors import ConfigError, check_positive
+from hrpstop.pattern.preview import PreviewParams
+from hrpstop.robots.description import RobotDescription
+
+__all__ = ["WalkingConfig", "cart_table_height", "half_sitting_configuration"]
+
+
+@dataclass(frozen=True)
+class WalkingConfig:
+    """Parameters of the walking controller.
+
+    ``preview`` holds the pattern generator's parameters, the control period
+    among them (:attr:`control_dt`). Its ``com_height`` is the cart-table z_c and
+    the CoM height the whole-body IK holds; when ``preview`` is None it is
+    :func:`cart_table_height` of the robot (its CoM above the soles at
+    half-sitting), with the other parameters at their defaults.
+    """
+
+    lift_height: float = 0.04  # [m] swing-foot lift at mid-swing
+    preview: PreviewParams | None = None  # None: the defaults at the robot's CoM height
+    stabilizer: bool = True  # close the force-split loop (and optional DCM / ankle loops)
+    stabilizer_gains: object | None = None  # control.stabilizer.StabilizerGains; None: defaults
+    landing: bool = True  # swing foot compensates the measured waist lean (control.landing)
+    touchdown_timing: bool = True  # learn the landing height from F/T touchdowns (landing)
+    ik_gains: object | None = None  # control.ik_interface.IkGains when the caller gives none
+    com_source: str = "estimate"  # "estimate" (encoders + IMU + feet) or "truth" (simulator)
+    anchor_on_plan: bool = True  # the estimator anchors landed feet at their planned poses
+    deflection: bool = False  # joint references add the expected servo deflection (measured worse)
+
+    def __post_init__(self) -> None:
+        check_positive("lift_height", self.lift_height)
+        if self.preview is not None and not isinstance(self.preview, PreviewParams):
+            raise ConfigError(f"preview must be PreviewParams or None, got {type(self.preview)}")
+        if self.com_source not in ("estimate", "truth"):
+            raise ConfigError(f"com_source={self.com_source!r}; valid: 'estimate', 'truth'")
+        if self.lift_height > 0.3:
+            raise ConfigError(f"lift_height={self.lift_height} m; valid: (0, 0.3] m")
+
+    @property
+    def control_dt(self) -> float:
+        """Control period [s]."""
+        return CONTROL_DT if self.preview is None else self.preview.dt
+
+    def preview_params(self, robot: RobotDescription) -> PreviewParams:
+        """The pattern generator's parameters for ``robot`` (z_c resolved)."""
+        if self.preview is not None:
+            return self.preview
+        return PreviewParams(com_height=cart_table_height(robot))
+
+
+@functools.lru_cache(maxsize=16)
+def cart_table_height(robot: RobotDescription) -> float:
+    """The robot's CoM height above its left sole at half-sitting, waist upright [m].
+
+    Computed with Pinocchio at :func:`half_sitting_configuration`: the z_c of the
+    cart-table model unless the configuration gives another.
+    """
+    from hrpstop.robots import loading
+
+    model = loading.pinocchio_model(robot)
+    data = model.createData()
+    q = half_sitting_configuration(robot, model)
+    com = pin.centerOfMass(model, data, q)
+    pin.framesForwardKinematics(model, data, q)
+    sole = data.oMf[model.getFrameId(robot.feet[0].sole_site)].translation
+    return float(com[2] - sole[2])
+
+
+def half_sitting_configuration(robot: RobotDescription, model: pin.Model) -> np.ndarray:
+    """Pinocchio configuration at half-sitting, waist upright at ``robot.base_height``."""
+    q = pin.neutral(model)
+    q[2] = robot.base_height
+    for name, angle in zip(robot.joint_names, robot.half_sitting, strict=True):
+        q[model.joints[model.getJointId(name)].idx_q] = angle
+    return q
