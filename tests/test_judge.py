@@ -5,6 +5,7 @@ import pytest
 
 from hrpstop import ConfigError
 from hrpstop.control.contact import ContactHysteresis
+from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.pattern.gait import straight_walk
 from hrpstop.robots.registry import get_robot
 from hrpstop.runs.judge import FailureRules, judge_plan
@@ -69,11 +70,16 @@ def test_a_nominal_walk_passes(nominal_walk):
     assert out["com_estimation_error_max"] < 0.01
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known regression: the balance branch alone walked with > 10 mm margin (23.6 mm on "
-    "10 steps); merged with the RMC IK branch the margin is 0.23 mm whatever the IK solver or "
-    "waist weight; not yet understood (strict: this fails CI once it passes again)",
-)
 def test_a_nominal_walk_keeps_a_margin(nominal_walk):
     assert nominal_walk["min_support_margin"] > 0.010
+
+
+def test_without_the_early_contact_rule_the_first_landing_reaches_the_heel():
+    # Negative control of the margin above: the first swing foot touches down 40 ms
+    # early; if the stabilizer keeps treating it as swinging until the planned
+    # landing, force-difference control then yanks it off the floor and the
+    # measured ZMP runs to the support heel (0.23 mm margin measured).
+    kairo = get_robot("kairo")
+    plan = straight_walk(walk_params_for(kairo, 2))
+    out = judge_plan("kairo", plan, WalkingConfig(early_contact=False))
+    assert out["min_support_margin"] < 0.005

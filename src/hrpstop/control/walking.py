@@ -275,6 +275,21 @@ class WalkingController:
             return None
         return min(max((t - t0) / (t1 - t0), 0.0), 1.0)
 
+    def _swinging(self, side: str, t: float) -> bool:
+        """Whether ``side`` swings at ``t`` for the stabilizer.
+
+        A foot that the F/T sensor sees on the floor in the last part of its planned
+        swing (an early touchdown) is a support foot from then on: the stabilizer's
+        force distribution and force-difference control take it over.
+        """
+        if not self.feet[side].is_swinging(t):
+            return False
+        if not self.config.early_contact:
+            return True
+        phase = self._swing_phase(side, t)
+        touched = bool(self.contact.state[SIDES.index(side)])
+        return not (touched and phase is not None and phase > self.config.early_contact_phase)
+
     def feedback(self, meas: Measurement) -> None:
         """Hand the latest measurement to the stabilizer (no-op when it is off)."""
         # The CoM from encoders, IMU and feet; the truth is read only for the error
@@ -318,7 +333,7 @@ class WalkingController:
             out.pattern.com_in_world,
             out.pattern.com_velocity_in_world,
             {s: out.feet[s].pose_xyz_yaw[[0, 1, 3]] for s in self.feet},  # sampled this tick
-            {s: self.feet[s].is_swinging(t) for s in self.feet},
+            {s: self._swinging(s, t) for s in self.feet},
         )
         blend = self.stabilizer.gains.state_feedback
         if blend > 0:

@@ -42,6 +42,10 @@ class WalkingConfig:
     com_source: str = "estimate"  # "estimate" (encoders + IMU + feet) or "truth" (simulator)
     anchor_on_plan: bool = True  # the estimator anchors landed feet at their planned poses
     deflection: bool = False  # joint references add the expected servo deflection (measured worse)
+    # A swing foot the F/T sensor sees on the floor after this part of its swing is a
+    # support foot for the stabilizer (early touchdown); False: the plan's phase decides.
+    early_contact: bool = True
+    early_contact_phase: float = 0.8  # [1]
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)
