@@ -60,6 +60,9 @@ class Session:
         settle: Stand under servo control this long before the plan's clock starts [s].
         disturbance: Pushes, model error, sensor noise/delay, floor changes.
         push_reference_time: Plan time [s] the push timing counts from.
+        spec: The :class:`mujoco.MjSpec` ``model`` was compiled from (for the
+            scene's MJCF in a state file; default: rebuilt from the robot or the
+            disturbance).
     """
 
     def __init__(
@@ -71,12 +74,14 @@ class Session:
         settle: float = SETTLE_TIME,
         disturbance: Disturbance | None = None,
         push_reference_time: float = 0.0,
+        spec: Any = None,
     ) -> None:
         self.robot = robot
         self.controller = WalkingController(robot, loading.pinocchio_model(robot), plan, config)
         if model is None and disturbance is not None and disturbance.changes_model:
             model = disturbance.scene_model(robot)
-        self.sim = Simulator(robot, control_dt=self.controller.dt, model=model)
+            spec = disturbance.scene_spec(robot)
+        self.sim = Simulator(robot, control_dt=self.controller.dt, model=model, spec=spec)
         self.sim.reset(self.controller.initial_q)
         self.disturbance: DisturbanceState | None = None
         if disturbance is not None:

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from hrpstop.errors import ConfigError
+from hrpstop.errors import ConfigError, RobotError
 from hrpstop.pattern.gait import FootstepPlan
 from hrpstop.robots.description import RobotDescription
 from hrpstop.runs.loop import HookObserver, Observer
@@ -76,11 +76,15 @@ def build_trial(spec: TrialSpec, *, settle: float = SETTLE_TIME) -> Trial:
     """The session of ``spec`` standing at the start of its plan, and its stop method."""
     robot = spec.robot_description
     plan = spec.plan
-    model = None
+    model = scene = None
     if spec.trigger is not None and spec.trigger.obstacle is not None:
-        from hrpstop.stopping.obstacle import obstacle_scene
+        from hrpstop.stopping.obstacle import obstacle_scene_spec
 
-        model = obstacle_scene(robot, spec.trigger.obstacle)
+        scene = obstacle_scene_spec(robot, spec.trigger.obstacle)
+        try:
+            model = scene.compile()
+        except ValueError as error:
+            raise RobotError(f"cannot compile the obstacle scene: {error}") from error
     method = None if spec.method is None else spec.stop_method()
     session = Session(
         robot,
@@ -90,6 +94,7 @@ def build_trial(spec: TrialSpec, *, settle: float = SETTLE_TIME) -> Trial:
         settle=settle,
         disturbance=spec.disturbance,
         push_reference_time=spec.push_reference_time,
+        spec=scene,
     )
     return Trial(spec, robot, plan, session, method)
 

@@ -99,29 +99,37 @@ class Disturbance:
             )
         )
 
+    def scene_spec(self, robot: RobotDescription) -> mujoco.MjSpec:
+        """The spec of the simulated scene: the robot's, with the floor tilted and the platform.
+
+        The model error, friction and priority are set on the compiled model
+        (:meth:`scene_model`), not here.
+        """
+        from hrpstop.robots.scene import build_scene_spec
+
+        spec = build_scene_spec(robot.mjcf_path)
+        if self.floor_tilt:
+            half = -0.5 * self.floor_tilt  # rotate about -y so the floor rises towards +x
+            spec.geom(names.FLOOR_GEOM).quat = [math.cos(half), 0.0, math.sin(half), 0.0]
+        if self.step_height:
+            h = abs(self.step_height)
+            spec.worldbody.add_geom(
+                name="step",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[2.0, 2.0, h / 2.0],
+                pos=[self.step_at + 2.0, 0.0, (h / 2.0) if self.step_height > 0 else -h / 2.0],
+                contype=1,
+                conaffinity=0,
+                rgba=[0.7, 0.7, 0.6, 1.0],
+            )
+        return spec
+
     def scene_model(self, robot: RobotDescription) -> mujoco.MjModel:
         """The simulated scene with the model error and floor changes applied."""
         from hrpstop.robots.loading import mujoco_model
-        from hrpstop.robots.scene import build_scene_spec
 
         if self.floor_tilt or self.step_height:
-            spec = build_scene_spec(robot.mjcf_path)
-            floor = spec.geom(names.FLOOR_GEOM)
-            if self.floor_tilt:
-                half = -0.5 * self.floor_tilt  # rotate about -y so the floor rises towards +x
-                floor.quat = [math.cos(half), 0.0, math.sin(half), 0.0]
-            if self.step_height:
-                h = abs(self.step_height)
-                spec.worldbody.add_geom(
-                    name="step",
-                    type=mujoco.mjtGeom.mjGEOM_BOX,
-                    size=[2.0, 2.0, h / 2.0],
-                    pos=[self.step_at + 2.0, 0.0, (h / 2.0) if self.step_height > 0 else -h / 2.0],
-                    contype=1,
-                    conaffinity=0,
-                    rgba=[0.7, 0.7, 0.6, 1.0],
-                )
-            model = spec.compile()
+            model = self.scene_spec(robot).compile()
         else:
             model = copy.deepcopy(mujoco_model(robot))
         floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, names.FLOOR_GEOM)

@@ -60,6 +60,8 @@ class Simulator:
             (e.g. with obstacles or sensors added); it must hold the same robot.
         interpolate: Ramp the joint references linearly over each control period
             (first-order hold) instead of holding each for the whole period.
+        spec: The :class:`mujoco.MjSpec` ``model`` was compiled from, for
+            :meth:`scene_xml` (default: the robot's plain scene, rebuilt).
     """
 
     def __init__(
@@ -69,8 +71,10 @@ class Simulator:
         fall: FallCriteria | None = None,
         model: mujoco.MjModel | None = None,
         interpolate: bool = True,
+        spec: mujoco.MjSpec | None = None,
     ) -> None:
         self.robot = robot
+        self.scene_spec = spec
         self.interpolate = interpolate
         self._last_refs: np.ndarray | None = None
         self.model = loading.mujoco_model(robot) if model is None else model
@@ -179,6 +183,21 @@ class Simulator:
         self._last_refs = refs.copy()
         if not np.all(np.isfinite(self.data.qacc)):
             raise SimulationError(f"the physics diverged at t={self.data.time:.3f} s")
+
+    @property
+    def joint_refs(self) -> np.ndarray | None:
+        """The references [rad] of the last step (the ramp's start in the next), None before."""
+        return None if self._last_refs is None else self._last_refs.copy()
+
+    def scene_xml(self) -> str:
+        """The simulated scene as MJCF (:func:`hrpstop.sim.scene_file.scene_xml`)."""
+        from hrpstop.robots.scene import build_scene_spec
+        from hrpstop.sim.scene_file import scene_xml
+
+        spec = self.scene_spec
+        return scene_xml(
+            self.model, build_scene_spec(self.robot.mjcf_path) if spec is None else spec
+        )
 
     @property
     def time(self) -> float:

@@ -31,6 +31,7 @@ __all__ = [
     "ObstacleSpec",
     "ObstacleWatcher",
     "obstacle_scene",
+    "obstacle_scene_spec",
 ]
 
 OBSTACLE_BODY = "obstacle"
@@ -92,6 +93,15 @@ def _place(spec: ObstacleSpec, waist_x: float) -> np.ndarray:
 
 def obstacle_scene(robot: RobotDescription, spec: ObstacleSpec) -> mujoco.MjModel:
     """The robot's scene with the obstacle box (mocap body) and the rangefinder."""
+    scene = obstacle_scene_spec(robot, spec)
+    try:
+        return scene.compile()
+    except ValueError as error:
+        raise RobotError(f"cannot compile the obstacle scene: {error}") from error
+
+
+def obstacle_scene_spec(robot: RobotDescription, spec: ObstacleSpec) -> mujoco.MjSpec:
+    """The spec of :func:`obstacle_scene` (uncompiled)."""
     scene = build_scene_spec(robot.mjcf_path)
     start = _place(spec, 0.0) if spec.appear_at == 0 else _HIDDEN
     body = scene.worldbody.add_body(name=OBSTACLE_BODY, mocap=True, pos=start.tolist())
@@ -118,10 +128,7 @@ def obstacle_scene(robot: RobotDescription, spec: ObstacleSpec) -> mujoco.MjMode
     )
     # MuJoCo 4: intprm[0] is the bit set of ray data to output; the distance only.
     sensor.intprm = [1 << int(mujoco.mjtRayDataField.mjRAYDATA_DIST), 0, 0]
-    try:
-        return scene.compile()
-    except ValueError as error:
-        raise RobotError(f"cannot compile the obstacle scene: {error}") from error
+    return scene
 
 
 class ObstacleWatcher:
