@@ -9,8 +9,24 @@ STOP_ENTITIES = ("stop/command", "stop/s1", "stop/ts1")
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``replay`` command."""
-    p = subparsers.add_parser("replay", help="open an .rrd recording (Rerun viewer) or --check it")
-    p.add_argument("path", help="recording file (.rrd)")
+    p = subparsers.add_parser(
+        "replay",
+        help="open an .rrd recording (Rerun viewer) or --check it; or render a --states file",
+    )
+    p.add_argument("path", nargs="?", default=None, help="recording file (.rrd)")
+    p.add_argument(
+        "--states",
+        metavar="PATH.npz",
+        default=None,
+        help="a state file (`hrpstop walk/stop --states`): render it with --frames, "
+        "offscreen, without rerunning the controller",
+    )
+    p.add_argument(
+        "--frames",
+        metavar="PNG",
+        default=None,
+        help="with --states: write a filmstrip PNG of MuJoCo renders of the recorded states",
+    )
     p.add_argument(
         "--check",
         action="store_true",
@@ -69,6 +85,13 @@ def _run(args: argparse.Namespace) -> int:
     from hrpstop.cli._common import emit_json
     from hrpstop.errors import ConfigError
 
+    if args.states is not None or args.frames is not None:
+        return _replay_states(args)
+    if args.path is None:
+        raise ConfigError(
+            "give a recording: `hrpstop replay PATH.rrd [--check|--screenshot PNG]`, "
+            "or a state file: `hrpstop replay --states PATH.npz --frames PNG`"
+        )
     path = Path(args.path)
     if not path.is_file():
         raise ConfigError(f"recording {path} does not exist; make one with `hrpstop stop --rrd`")
@@ -109,4 +132,36 @@ def _run(args: argparse.Namespace) -> int:
         raise ConfigError("the `rerun` viewer is not installed; `pip install rerun-sdk`")
     subprocess.Popen([viewer, str(path)])  # the viewer outlives this command
     print(f"opened {path} in the Rerun viewer")
+    return 0
+
+
+def _replay_states(args: argparse.Namespace) -> int:
+    """``--states PATH.npz --frames PNG``: a filmstrip of the recorded states."""
+    from pathlib import Path
+
+    from hrpstop.cli._common import emit_json
+    from hrpstop.errors import ConfigError
+    from hrpstop.runs.states import load_states
+
+    if args.states is None or args.frames is None:
+        raise ConfigError("--states PATH.npz and --frames PNG go together")
+    if args.path is not None or args.check or args.screenshot:
+        raise ConfigError("--states does not take an .rrd PATH, --check or --screenshot")
+    if Path(args.frames).suffix.lower() != ".png":
+        raise ConfigError(f"--frames {args.frames} must end in .png")
+    states = load_states(args.states)
+    from hrpstop.viz.filmstrip import render_states_filmstrip
+
+    render_states_filmstrip(states, args.frames)
+    report = {
+        "states": args.states,
+        "frames": args.frames,
+        "robot": states.robot,
+        "ticks": states.n_ticks,
+        "time": [float(states.time[0]), float(states.time[-1])],
+    }
+    if args.json:
+        emit_json(report)
+    else:
+        print(f"wrote {args.frames} ({states.robot}, {states.n_ticks} ticks)")
     return 0

@@ -64,6 +64,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="control the centroidal angular momentum L in the whole-body IK (default: L free)",
     )
     p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
+    p.add_argument(
+        "--states",
+        default=None,
+        metavar="PATH.npz",
+        help="write the per-tick MuJoCo state trajectory and the scene MJCF to this .npz "
+        "(replay it with `hrpstop replay --states PATH.npz --frames F.png`)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_run)
 
@@ -118,9 +125,14 @@ def _run(args: argparse.Namespace) -> int:
         from hrpstop.viz.rerun_observer import RerunObserver
 
         observers.append(RerunObserver(args.rrd))
+    if args.states is not None:
+        from hrpstop.runs.states import StateRecorder
+
+        observers.insert(0, StateRecorder(args.states))  # checks the suffix before the run
     done = run_trial(spec, observers)
     result = done.result.to_row()
     result["rrd"] = args.rrd
+    result["states"] = args.states
     if args.frames is not None:
         from hrpstop.viz.filmstrip import render_filmstrip
 

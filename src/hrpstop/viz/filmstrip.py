@@ -14,8 +14,9 @@ import numpy as np
 
 from hrpstop.atomic import atomic_path
 from hrpstop.errors import ConfigError, SimulationError
+from hrpstop.runs.states import StateTrajectory
 
-__all__ = ["render_filmstrip"]
+__all__ = ["render_filmstrip", "render_states_filmstrip"]
 
 
 def render_filmstrip(
@@ -27,6 +28,7 @@ def render_filmstrip(
     marks: dict[float, str] | None = None,
     title: str = "",
     size: tuple[int, int] = (360, 300),
+    mocap_pos: np.ndarray | None = None,
 ) -> Path:
     """Render ``n_frames`` evenly spaced states of a run into one PNG.
 
@@ -39,6 +41,8 @@ def render_filmstrip(
         marks: Extra frames at these times [s], labelled (e.g. ``{4.8: "stop command"}``).
         title: Figure title.
         size: Width and height of one frame [px].
+        mocap_pos: Mocap body positions per tick [m], (T, nmocap, 3) (e.g. an
+            obstacle that appears); default: the model's.
     """
     import mujoco
 
@@ -67,6 +71,8 @@ def render_filmstrip(
     for t, _ in chosen:
         k = int(np.clip(np.searchsorted(times, t), 0, len(times) - 1))
         data.qpos[:] = qpos[k]
+        if mocap_pos is not None and len(mocap_pos[k]):
+            data.mocap_pos[:] = mocap_pos[k]
         mujoco.mj_forward(model, data)
         cam.lookat[:] = [data.subtree_com[0][0], data.subtree_com[0][1], 0.6]
         renderer.update_scene(data, cam)
@@ -92,3 +98,32 @@ def render_filmstrip(
         fig.savefig(tmp, dpi=90, format="png")
     plt.close(fig)
     return Path(path)
+
+
+def render_states_filmstrip(
+    states: StateTrajectory,
+    path: str | os.PathLike[str],
+    n_frames: int = 8,
+    title: str | None = None,
+) -> Path:
+    """:func:`render_filmstrip` of a state file's trajectory, in the scene it holds.
+
+    Args:
+        states: A loaded state file (:func:`hrpstop.runs.states.load_states`).
+        path: PNG to write (atomically).
+        n_frames: Frames in the strip (2..24).
+        title: Figure title (default: the robot and the time span).
+    """
+    if states.n_ticks < 2:
+        raise ConfigError(f"the state file holds {states.n_ticks} ticks; a filmstrip needs >= 2")
+    if title is None:
+        title = f"{states.robot}: replay of {states.time[0]:.2f}-{states.time[-1]:.2f} s"
+    return render_filmstrip(
+        states.model(),
+        states.qpos,
+        states.time,
+        path,
+        n_frames=n_frames,
+        title=title,
+        mocap_pos=states.mocap_pos,
+    )
