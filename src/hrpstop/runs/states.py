@@ -16,6 +16,9 @@ A state file (``.npz``, written by :func:`save_states`, read by
   what the simulator applied;
 * ``xfrc_applied`` (n, nbody, 6): external force [N] and torque [N m] on each
   body, in world, during the tick (a push acts on the waist);
+* ``qacc_warmstart`` (n, nv): the constraint solver's warm start after the tick
+  (part of MuJoCo's integration state: with it a one-tick re-simulation from
+  ``qpos[k], qvel[k]`` reproduces ``qpos[k+1]`` to rounding, without it to about 1e-9);
 * ``mocap_pos`` (n, nmocap, 3) [m], ``mocap_quat`` (n, nmocap, 4): mocap bodies
   (an obstacle that appears) after the tick;
 
@@ -52,7 +55,7 @@ __all__ = [
 
 FORMAT_VERSION = 1
 SERIES = ("time", "sim_time", "qpos", "qvel", "ctrl", "joint_refs", "xfrc_applied")
-SERIES += ("mocap_pos", "mocap_quat")
+SERIES += ("qacc_warmstart", "mocap_pos", "mocap_quat")
 INITIAL = ("initial_time", "initial_qpos", "initial_qvel", "initial_joint_refs")
 SCALARS = ("scene_xml", "robot", "control_dt", "physics_dt", "format_version")
 
@@ -72,6 +75,7 @@ class StateTrajectory:
     ctrl: np.ndarray  # (n, nu) [rad]
     joint_refs: np.ndarray  # (n, nu) [rad]
     xfrc_applied: np.ndarray  # (n, nbody, 6) [N], [N m] in world
+    qacc_warmstart: np.ndarray  # (n, nv)
     mocap_pos: np.ndarray  # (n, nmocap, 3) [m]
     mocap_quat: np.ndarray  # (n, nmocap, 4) wxyz
     initial_time: float  # [s] plan clock
@@ -150,6 +154,7 @@ class StateRecorder(Observer):
         refs = sim.joint_refs
         rows["joint_refs"].append(d.ctrl.copy() if refs is None else refs)
         rows["xfrc_applied"].append(d.xfrc_applied.copy())
+        rows["qacc_warmstart"].append(d.qacc_warmstart.copy())
         rows["mocap_pos"].append(d.mocap_pos.copy())
         rows["mocap_quat"].append(d.mocap_quat.copy())
 
@@ -164,6 +169,7 @@ class StateRecorder(Observer):
             "ctrl": (0, m.nu),
             "joint_refs": (0, m.nu),
             "xfrc_applied": (0, m.nbody, 6),
+            "qacc_warmstart": (0, m.nv),
             "mocap_pos": (0, m.nmocap, 3),
             "mocap_quat": (0, m.nmocap, 4),
         }
@@ -248,6 +254,7 @@ def _check_scene(p: Path, states: StateTrajectory) -> None:
         "qvel": (m.nv,),  # type: ignore[attr-defined]
         "ctrl": (m.nu,),  # type: ignore[attr-defined]
         "joint_refs": (m.nu,),  # type: ignore[attr-defined]
+        "qacc_warmstart": (m.nv,),  # type: ignore[attr-defined]
         "xfrc_applied": (m.nbody, 6),  # type: ignore[attr-defined]
         "mocap_pos": (m.nmocap, 3),  # type: ignore[attr-defined]
     }
