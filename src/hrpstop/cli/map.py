@@ -17,8 +17,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     b = sub.add_parser("build", help="build a full-resolution map file (.npz)")
     b.add_argument("--out", required=True, help="map file to write (.npz)")
-    b.add_argument("--config", default=None, help="MapConfig TOML (or .json) file")
-    b.add_argument("--vl", type=float, default=None, help="permissible ZMP error V_L, x and y [m]")
+    b.add_argument(
+        "--robot",
+        default=None,
+        metavar="NAME|PATH.toml",
+        help="build for this robot: its gait, cart-table z_c, V_L and single support "
+        "(default: the paper's HRP-2 parameters, or --config's)",
+    )
+    b.add_argument(
+        "--config",
+        default=None,
+        help="MapConfig TOML (or .json) file; with --robot, its grid resolution, s1 range, "
+        "vl_2d, ending and settling (the robot gives the rest)",
+    )
+    b.add_argument(
+        "--vl",
+        type=float,
+        default=None,
+        help="permissible ZMP error V_L, x and y [m] (default: the robot's, else the config's)",
+    )
     b.add_argument("--ending", choices=ENDING_KINDS, default=None, help="stop ending")
     add_controller_arguments(b)
     b.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -46,6 +63,22 @@ def _config_from(args: argparse.Namespace):
     cfg = MapConfig.load(args.config) if args.config else MapConfig()
     names = {"zc": "com_height", "dt": "dt", "preview": "preview_time", "qe": "qe", "r": "r"}
     ctrl = {f: getattr(args, a) for a, f in names.items() if getattr(args, a) is not None}
+    if args.robot is not None:
+        from hrpstop.control.walking_config import WalkingConfig
+        from hrpstop.robots.registry import get_robot
+        from hrpstop.runs.spec import TrialSpec
+
+        preview = None
+        if ctrl:  # the robot's z_c unless --zc, the defaults unless given
+            preview = WalkingConfig().preview_params(get_robot(args.robot))
+            preview = dataclasses.replace(preview, **ctrl)
+        spec = TrialSpec(
+            robot=args.robot,
+            method=None,
+            controller=WalkingConfig(preview=preview),
+            ending=args.ending,
+        )
+        return spec.map_config(vl=args.vl, base=cfg)
     if ctrl:
         cfg = dataclasses.replace(cfg, controller=dataclasses.replace(cfg.controller, **ctrl))
     if args.vl is not None:
@@ -78,6 +111,10 @@ def _build(args: argparse.Namespace) -> int:
             "build_s": cmap.info["build_s"],
             "t_f": cmap.t_f,
             "command_step": cmap.info["command_step"],
+            "robot": args.robot,
+            "z_c": cfg.controller.com_height,  # [m]
+            "vl": cfg.vl_x,  # [m]
+            "tc_max": cfg.grid.tc_max,  # [s]
         }
     )
     return 0

@@ -23,9 +23,17 @@ from hrpstop.pattern.ending import StopEnding
 from hrpstop.pattern.gait import WalkParams
 from hrpstop.pattern.preview import PreviewParams
 
-__all__ = ["GridSpec", "MapConfig", "config_from_dict", "dumps_toml"]
+__all__ = [
+    "PAPER_VL",
+    "GridSpec",
+    "MapConfig",
+    "config_from_dict",
+    "dumps_toml",
+    "gait_map_config",
+]
 
 _TICK_TOL = 1e-9  # [s] a duration counts as a whole number of ticks within this
+PAPER_VL = 0.05  # [m] the paper's permissible ZMP error V_L (HRP-2's sole)
 
 
 def ticks_of(name: str, duration: float, dt: float) -> int:
@@ -124,8 +132,8 @@ class MapConfig:
     controller: PreviewParams = field(default_factory=PreviewParams)
     walk: WalkParams = field(default_factory=WalkParams)
     grid: GridSpec = field(default_factory=GridSpec)
-    vl_x: float = 0.05  # [m] permissible ZMP error, travel direction (3-D map, Fig. 6)
-    vl_y: float = 0.05  # [m] permissible ZMP error, transverse direction (Fig. 7)
+    vl_x: float = PAPER_VL  # [m] permissible ZMP error, travel direction (3-D map, Fig. 6)
+    vl_y: float = PAPER_VL  # [m] permissible ZMP error, transverse direction (Fig. 7)
     vl_2d: float = 0.10  # [m] permissible error of the previous method's 2-D map (Fig. 4)
     ending: StopEnding = field(default_factory=StopEnding)  # what follows the modified step
     settle_time: float = 3.0  # [s] simulated after the stop reference reaches rest
@@ -253,6 +261,51 @@ class MapConfig:
         except OSError as error:
             raise ConfigError(f"cannot read map config {p}: {error}") from error
         return cls.from_json(text) if p.suffix.lower() == ".json" else cls.from_toml(text)
+
+
+def gait_map_config(
+    controller: PreviewParams,
+    walk: WalkParams,
+    *,
+    vl: float = PAPER_VL,
+    tc_max: float | None = None,
+    ending: StopEnding | str | None = None,
+    base: MapConfig | None = None,
+) -> MapConfig:
+    """The map of a gait: ``base`` (default :class:`MapConfig`) for this controller and walk.
+
+    The one place map parameters are assembled from a controller and a walk
+    (:meth:`hrpstop.runs.spec.TrialSpec.map_config` gives it a robot's figures).
+
+    Args:
+        controller: The preview parameters (z_c [m], dt [s], ...).
+        walk: The gait; ``n_steps`` is not used by a map.
+        vl: Permissible ZMP error V_L, x and y [m].
+        tc_max: Latest command time of the t_c grid [s] (None: the end of
+            ``walk``'s single support). The 2-D map's landing ``ts1_2d`` is the
+            original landing, the end of single support.
+        ending: The stop ending (None: ``base``'s).
+        base: Grid ranges and steps, ``vl_2d``, settling and ``periodic_tol``;
+            its controller, walk, V_L, ``tc_max`` and ``ts1_2d`` are replaced.
+
+    Raises:
+        ConfigError: An invalid combination (e.g. ``tc_max`` after the single support).
+    """
+    base = MapConfig() if base is None else base
+    grid = dataclasses.replace(
+        base.grid,
+        tc_max=walk.single_support if tc_max is None else tc_max,
+        ts1_2d=walk.single_support,
+    )
+    return dataclasses.replace(
+        base,
+        controller=controller,
+        walk=walk,
+        grid=grid,
+        vl_x=vl,
+        vl_y=vl,
+        ending=base.ending if ending is None else StopEnding.of(ending),
+    )
 
 
 _SECTIONS = {

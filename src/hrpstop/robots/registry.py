@@ -38,6 +38,7 @@ __all__ = [
     "list_robots",
     "register_robot",
     "robot_from_file",
+    "robot_reference",
 ]
 
 DEFAULT_ROBOT = "kairo"
@@ -144,6 +145,20 @@ def robot_from_file(path: Path | str) -> RobotDescription:
     if not path.is_file():
         raise RobotError(f"robot file {path} does not exist")
     return _file_robot(str(path), path.stat().st_mtime_ns)
+
+
+def robot_reference(name: str | Path | RobotDescription | None) -> str | RobotDescription | None:
+    """``name`` as it can travel to another process: a robot file's path made absolute.
+
+    A name, a description and None are returned as they are; a robot file (a
+    :class:`~pathlib.Path` or a string ending in ``.toml``) becomes its absolute
+    path as a string, so a worker (a process pool, a Dask worker with another
+    working directory) loads the same file. Workers on another machine need the
+    file, and what it names, at the same path.
+    """
+    if isinstance(name, Path) or (isinstance(name, str) and name.endswith(".toml")):
+        return str(Path(name).expanduser().resolve())
+    return name
 
 
 @functools.lru_cache(maxsize=16)

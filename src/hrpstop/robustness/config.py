@@ -48,7 +48,9 @@ class MonteCarloConfig:
         trials: Trials to run (indices 0 .. trials - 1).
         seed: Master seed; trial i derives its own from (seed, i).
         methods: Stop methods, each run on every trial.
-        robot: Robot name (None: the default robot).
+        robot: Robot name, or the path of a robot ``.toml`` file (made absolute
+            here: Dask workers may run in another working directory); None: the
+            default robot.
         n_steps: Full-length steps of the walk.
         first_step: The command times are drawn over steps ``first_step``, ``first_step + 1``.
         tc: A fixed command time on step ``first_step``'s phase clock [s] instead.
@@ -66,7 +68,14 @@ class MonteCarloConfig:
     map_path: str | None = None
 
     def __post_init__(self) -> None:
+        from hrpstop.robots.registry import robot_reference
         from hrpstop.stopping.methods import list_methods
+
+        if self.robot is not None and not isinstance(self.robot, str):
+            raise ConfigError(
+                f"robot={self.robot!r}; valid: a robot name or the path of a .toml robot file"
+            )
+        object.__setattr__(self, "robot", robot_reference(self.robot))
 
         known = list_methods()
         bad = [m for m in self.methods if m not in known]

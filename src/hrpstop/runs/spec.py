@@ -16,11 +16,12 @@ from typing import Any
 
 from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.errors import ConfigError
+from hrpstop.maps.config import MapConfig, gait_map_config
 from hrpstop.pattern.ending import StopEnding
 from hrpstop.pattern.gait import FootstepPlan, WalkParams, straight_walk
 from hrpstop.pattern.preview import PreviewParams
 from hrpstop.robots.description import RobotDescription
-from hrpstop.robots.registry import get_robot
+from hrpstop.robots.registry import get_robot, robot_reference
 from hrpstop.sim.disturbances import Disturbance
 from hrpstop.stopping.injector import command_time
 from hrpstop.stopping.methods import MethodContext, StopMethod, get_method, list_methods
@@ -66,7 +67,9 @@ class TrialSpec:
     """What a trial is (a walk interrupted by a stop, or a walk without one).
 
     Attributes:
-        robot: A robot name, a :class:`RobotDescription`, or None (the default robot).
+        robot: A robot name, the path of a robot ``.toml`` file (made absolute
+            here, so a worker elsewhere finds it), a :class:`RobotDescription`,
+            or None (the default robot).
         n_steps: Full-length steps of the walk.
         step_width: Lateral distance between the feet [m] (None: the robot's gait).
         method: Stop method name (:func:`hrpstop.stopping.methods.list_methods`);
@@ -94,6 +97,7 @@ class TrialSpec:
     ending: StopEnding | str | None = None
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "robot", robot_reference(self.robot))
         if self.method is not None and self.method not in list_methods():
             get_method(self.method, None)  # type: ignore[arg-type]  # raises, listing the names
         if self.n_steps < 0:
@@ -146,9 +150,34 @@ class TrialSpec:
         """Plan time a push counts from until a command restarts it [s]."""
         return 0.0 if self.method is None else math.inf
 
+    def map_config(self, vl: float | None = None, base: MapConfig | None = None) -> MapConfig:
+        """The criteria map for this robot, gait and controller: the one robot-to-map place.
+
+        The preview parameters at the robot's z_c (:attr:`preview`), its gait
+        (:attr:`walk`), V_L = ``robot.default_vl`` and the t_c grid up to
+        ``robot.map_tc_max`` (the end of single support); the ending is
+        :attr:`ending` (None: ``base``'s, else ``close``).
+
+        Args:
+            vl: Permissible ZMP error V_L, x and y [m], instead of the robot's.
+            base: Grid resolution and the other map parameters
+                (:func:`hrpstop.maps.config.gait_map_config`; default :class:`MapConfig`).
+        """
+        robot = self.robot_description
+        return gait_map_config(
+            self.preview,
+            self.walk,
+            vl=robot.default_vl if vl is None else vl,
+            tc_max=robot.map_tc_max,
+            ending=self.ending,
+            base=base,
+        )
+
     def method_context(self, cache_dir: str | None = None) -> MethodContext:
-        """What the stop method prepares from."""
-        return MethodContext(self.walk, self.preview, self.map_path, cache_dir, self.ending)
+        """What the stop method prepares from (with :meth:`map_config`)."""
+        return MethodContext(
+            self.walk, self.preview, self.map_path, cache_dir, self.ending, self.map_config()
+        )
 
     def stop_method(self, name: str | None = None) -> StopMethod:
         """The stop method ``name`` (default: :attr:`method`), prepared for this trial."""

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from hrpstop.errors import ConfigError
+from hrpstop.robots.registry import robot_reference
 from hrpstop.runs.result import TrialResult
 from hrpstop.runs.spec import TrialSpec
 from hrpstop.runs.stop_run import MAX_AFTER_END, run_stop
@@ -51,7 +52,8 @@ class SweepConfig:
 
     Attributes:
         methods: Method names.
-        robot: Robot name (None: the default robot).
+        robot: Robot name, or the path of a robot ``.toml`` file (made absolute
+            here, for the workers); None: the default robot.
         first_step: The cycle is steps ``first_step`` and ``first_step + 1``.
         n_steps: Full-length steps of the walk.
         stride: Every ``stride``-th command tick of the cycle (1: all 360).
@@ -88,6 +90,7 @@ class SweepConfig:
         )
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "robot", robot_reference(self.robot))
         known = list_methods()
         bad = [m for m in self.methods if m not in known]
         if bad or not self.methods:

@@ -53,6 +53,11 @@ class MethodContext:
         ending: The stop ending to run and to build criteria for (None: a map
             file's own ending, else the default ``close``). A map file built for
             another ending is refused.
+        map_config: The criteria map's parameters for the methods that build one
+            (a :class:`hrpstop.maps.config.MapConfig` for ``walk`` and
+            ``controller_params``, with the robot's V_L and t_c grid; see
+            :meth:`hrpstop.runs.spec.TrialSpec.map_config`). None: the paper's
+            V_L and a grid over ``walk``'s single support.
     """
 
     walk: WalkParams
@@ -60,6 +65,7 @@ class MethodContext:
     map_path: str | None = None
     cache_dir: str | None = None
     ending: StopEnding | None = None
+    map_config: Any = None
 
 
 @dataclass(frozen=True)

@@ -10,12 +10,13 @@ actual phase of the command.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
 
 from hrpstop.errors import ConfigError
-from hrpstop.maps.config import MapConfig
+from hrpstop.maps.config import MapConfig, gait_map_config
 from hrpstop.pattern.ending import StopEnding
 from hrpstop.stopping.methods import MethodContext, StepChoice, StopMethod, register_method
 
@@ -71,12 +72,25 @@ def decide_reachable(
 
 
 def map_config(context: MethodContext) -> MapConfig:
-    """The map parameters of ``context`` (the paper's V_L and grid; the context's ending)."""
-    return MapConfig(
-        controller=context.controller_params,
-        walk=context.walk,
-        ending=StopEnding.of(context.ending),
-    )
+    """The map parameters of ``context``: its ``map_config``, else the paper's V_L for its gait.
+
+    Raises:
+        ConfigError: ``context.map_config`` is for another controller or walk.
+    """
+    if context.map_config is None:
+        return gait_map_config(
+            context.controller_params, context.walk, ending=StopEnding.of(context.ending)
+        )
+    cfg = context.map_config
+    if not isinstance(cfg, MapConfig):
+        raise ConfigError(f"MethodContext.map_config must be a MapConfig, got {type(cfg)}")
+    same_walk = dataclasses.replace(cfg.walk, n_steps=context.walk.n_steps) == context.walk
+    if cfg.controller != context.controller_params or not same_walk:
+        raise ConfigError(
+            "MethodContext.map_config is for another controller or walk than the context's; "
+            "build it with TrialSpec.map_config()"
+        )
+    return cfg
 
 
 def load_context_map(context: MethodContext):
