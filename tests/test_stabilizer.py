@@ -70,7 +70,25 @@ def test_ankle_loop_lifts_the_toe_when_the_cop_is_at_the_toe():
     assert corr["right"].pitch == 0.0
 
 
+def test_a_landed_foot_keeps_its_preload_share():
+    # Desired ZMP on the left sole, both feet on the floor: the right foot still gets
+    # min_share of the load, and with min_share = 0 it gets none.
+    for share, expected in ((0.05, 0.05), (0.0, 0.0)):
+        st = Stabilizer(SOLE, 3.5, 58.0, 0.005, StabilizerGains(dcm=0.0, min_share=share))
+        st.update(
+            _meas(500.0, 70.0), np.array([0.0, 0.1]), np.zeros(2), np.zeros(2), FEET,
+            {"left": False, "right": False},
+        )  # fmt: skip
+        seg = st.desired_cop["right"] - st.desired_cop["left"]
+        alpha = float(np.dot(st.desired_zmp - st.desired_cop["left"], seg) / np.dot(seg, seg))
+        assert alpha == pytest.approx(expected, abs=1e-12)
+
+
 def test_bad_gains():
+    with pytest.raises(ConfigError, match="min_share"):
+        StabilizerGains(min_share=0.5)
+    with pytest.raises(ConfigError, match="cop"):
+        StabilizerGains(cop=-1.0)
     with pytest.raises(ConfigError, match="cop"):
         StabilizerGains(cop=-1.0)
     with pytest.raises(ConfigError, match="max_dz"):

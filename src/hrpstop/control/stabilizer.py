@@ -13,7 +13,8 @@ when its gain is 0; gains in :class:`StabilizerGains`, reasons in
 2. **Wrench distribution** (closed form): each loaded foot's desired CoP is
    :math:`p_d` clipped into its sole with a margin; in double support the
    vertical-force split is the one that puts the combined CoP closest to
-   :math:`p_d` on the segment between the two foot CoPs.
+   :math:`p_d` on the segment between the two foot CoPs, each foot keeping at least
+   ``min_share`` of the load (a preload, so that a foot that has just landed stays down).
 3. **Foot force difference control** (double support) raises or lowers the feet
    against each other so that the measured split matches the wanted one.
 4. **Foot CoP (damping) control** tilts each loaded sole so that its measured CoP
@@ -74,6 +75,10 @@ class StabilizerGains:
     velocity_filter: float = 0.2  # [1] low-pass factor of the measured CoM velocity
     contact_on: float = 0.10  # [1] of the weight: a foot is in contact above this force
     contact_off: float = 0.03  # [1] of the weight: ... and leaves contact below this one
+    # [1] least vertical-force share of a foot in double contact: a foot that has just
+    # landed keeps a preload instead of being lifted off by the force-difference loop
+    # (TALOS 10 steps: margin 0 -> 5.2 mm, kairo unchanged; docs/balance.md).
+    min_share: float = 0.05
 
     def __post_init__(self) -> None:
         for key in ("cop_leak", "max_tilt", "force", "force_leak", "max_dz", "attitude_leak",
@@ -91,6 +96,8 @@ class StabilizerGains:
                 f"cop_time={self.cop_time} s: the CoP loop needs a time constant of at "
                 "least 0.05 s (ten control periods)"
             )
+        if not 0.0 <= self.min_share < 0.5:
+            raise ConfigError(f"min_share={self.min_share}; valid: [0, 0.5)")
         if not 0.0 <= self.contact_off < self.contact_on:
             raise ConfigError(f"contact_off={self.contact_off} must be in [0, contact_on)")
 
@@ -212,6 +219,7 @@ class Stabilizer:
             alpha = float(
                 np.clip(np.dot(p_d - cops["left"], seg) / max(np.dot(seg, seg), 1e-9), 0.0, 1.0)
             )  # share of the right foot
+            alpha = min(max(alpha, g.min_share), 1.0 - g.min_share)
             p_d = cops["left"] + alpha * seg
         else:
             alpha = 0.0 if loaded["left"] else 1.0
