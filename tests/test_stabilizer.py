@@ -89,7 +89,5 @@ def test_bad_gains():
         StabilizerGains(min_share=0.5)
     with pytest.raises(ConfigError, match="cop"):
         StabilizerGains(cop=-1.0)
-    with pytest.raises(ConfigError, match="cop"):
-        StabilizerGains(cop=-1.0)
     with pytest.raises(ConfigError, match="max_dz"):
         StabilizerGains(max_dz=0.0)
