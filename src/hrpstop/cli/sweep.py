@@ -9,6 +9,7 @@ process pool or a Dask scheduler, resumable in ``--out``.
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from hrpstop.pattern.ending import ENDING_KINDS
 
@@ -54,6 +55,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         choices=ENDING_KINDS,
         default=None,
         help="stop ending after the modified step (default: the map's, else 'close')",
+    )
+    p.add_argument(
+        "--angular-momentum-task",
+        action="store_true",
+        help="gait-cycle sweep: control the centroidal angular momentum L in the whole-body "
+        "IK (default: L free)",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -104,6 +111,8 @@ def _run(args: argparse.Namespace) -> int:
     from hrpstop.errors import ConfigError
 
     if args.trials is not None:
+        if args.angular_momentum_task:
+            raise ConfigError("--angular-momentum-task is for a sweep of the gait cycle")
         if args.ending is not None:
             raise ConfigError(
                 "--ending is for a sweep of the gait cycle; the Monte Carlo runs the map's "
@@ -116,6 +125,13 @@ def _run(args: argparse.Namespace) -> int:
     if args.seed != 0:
         raise ConfigError("--seed needs --trials N (a fixed disturbance takes seed=S in its spec)")
     return _run_cycle(args)
+
+
+def _controller(args: argparse.Namespace) -> Any:
+    from hrpstop.control.ik_interface import IkGains
+    from hrpstop.control.walking_config import WalkingConfig
+
+    return WalkingConfig(ik_gains=IkGains(free_angular_momentum=not args.angular_momentum_task))
 
 
 def _run_cycle(args: argparse.Namespace) -> int:
@@ -144,6 +160,7 @@ def _run_cycle(args: argparse.Namespace) -> int:
         map_path=args.map,
         disturbance=disturbance,
         ending=args.ending,
+        controller=_controller(args),
     )
     result = run_sweep(cfg, progress=not args.no_progress)
     files = write_outputs(result, args.out or "out/sweep")

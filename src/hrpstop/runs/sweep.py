@@ -28,9 +28,11 @@ import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
+from hrpstop.control.ik_interface import IkGains
+from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.errors import ConfigError
 from hrpstop.robots.registry import robot_reference
 from hrpstop.runs.result import TrialResult
@@ -64,6 +66,7 @@ class SweepConfig:
         disturbance: The same disturbance in every trial (push timed from each
             trial's command), or None.
         ending: The stop ending (None: the map's, else ``close``).
+        controller: The walking controller's configuration of every trial.
     """
 
     methods: tuple[str, ...] = ALL_METHODS
@@ -77,6 +80,7 @@ class SweepConfig:
     map_path: str | None = None
     disturbance: Disturbance | None = None
     ending: str | None = None
+    controller: WalkingConfig = field(default_factory=WalkingConfig)
 
     def spec(self, method: str | None) -> TrialSpec:
         """The trial each command tick runs with ``method`` (None: the walk to the commands)."""
@@ -87,6 +91,7 @@ class SweepConfig:
             disturbance=self.disturbance,
             map_path=self.map_path,
             ending=self.ending,
+            controller=self.controller,
         )
 
     def __post_init__(self) -> None:
@@ -222,5 +227,10 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
         robot=robot.name,
         cpu_count=os.cpu_count(),
         disturbance=None if cfg.disturbance is None else cfg.disturbance.to_dict(),
+        angular_momentum_task=not _ik_gains(cfg.controller).free_angular_momentum,
     )
     return {"rows": rows, "summary": summary}
+
+
+def _ik_gains(controller: WalkingConfig) -> IkGains:
+    return controller.ik_gains if isinstance(controller.ik_gains, IkGains) else IkGains()
