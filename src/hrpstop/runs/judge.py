@@ -299,7 +299,7 @@ def _planned_landing(plan: Any, side: str, t: float) -> float | None:
 
 
 def judge_plan(
-    robot_name: str | None,
+    robot_name: Any,
     plan: Any,
     config: Any = None,
     disturbance: Any = None,
@@ -340,7 +340,8 @@ def judge_walk(
 
     robot = get_robot(robot_name)
     plan = straight_walk(walk_params_for(robot, n_steps))
-    return judge_plan(robot.name, plan, config, disturbance, rules)
+    # The description itself, not its name: a robot file's name is not registered.
+    return judge_plan(robot, plan, config, disturbance, rules)
 
 
 def main(argv: list[str] | None = None) -> None:
