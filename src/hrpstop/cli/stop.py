@@ -60,8 +60,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--frames", default=None, help="write a filmstrip PNG of MuJoCo renders")
     p.add_argument(
         "--angular-momentum-task",
-        action="store_true",
-        help="control the centroidal angular momentum L in the whole-body IK (default: L free)",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="control (or, with --no-..., leave free) the centroidal angular momentum L in "
+        "the whole-body IK (default: the robot's, L free unless its file says otherwise)",
     )
     p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
     p.add_argument(
@@ -117,7 +119,9 @@ def _run(args: argparse.Namespace) -> int:
         map_path=args.map,
         ending=args.ending,
         controller=WalkingConfig(
-            ik_gains=IkGains(free_angular_momentum=not args.angular_momentum_task)
+            ik_gains=None
+            if args.angular_momentum_task is None
+            else IkGains(free_angular_momentum=not args.angular_momentum_task)
         ),
     )
     observers = []

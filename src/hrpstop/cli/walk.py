@@ -21,8 +21,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--frames", default=None, help="write a filmstrip PNG of MuJoCo renders")
     p.add_argument(
         "--angular-momentum-task",
-        action="store_true",
-        help="control the centroidal angular momentum L in the whole-body IK (default: L free)",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="control (or, with --no-..., leave free) the centroidal angular momentum L in "
+        "the whole-body IK (default: the robot's, L free unless its file says otherwise)",
     )
     p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
     p.add_argument(
@@ -46,7 +48,9 @@ def _run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--steps={args.steps}; valid: 1..100")
     from hrpstop.control.ik_interface import IkGains
 
-    ik = IkGains(free_angular_momentum=not args.angular_momentum_task)
+    ik = None  # the robot's IK gains (its file's [walking.ik]), or the IK's defaults
+    if args.angular_momentum_task is not None:
+        ik = IkGains(free_angular_momentum=not args.angular_momentum_task)
     config = WalkingConfig(stabilizer=not args.no_stabilizer, ik_gains=ik)
     observers = []
     if args.rrd is not None:

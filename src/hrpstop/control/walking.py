@@ -80,6 +80,8 @@ class WalkingController:
         self.config = WalkingConfig() if config is None else config
         if ik_gains is None:
             ik_gains = self.config.ik_gains  # type: ignore[assignment]
+        if ik_gains is None and robot.ik_defaults:
+            ik_gains = IkGains(**dict(robot.ik_defaults))  # the robot's (its file's [walking.ik])
         self.ik = WholeBodyIK(robot, model, half_sitting_configuration(robot, model), ik_gains)
         self.plan = plan
         self.dt = self.config.control_dt
@@ -104,14 +106,17 @@ class WalkingController:
         self._add_swings(plan, after=-np.inf)
         self.stabilizer = None
         if self.config.stabilizer:
-            from hrpstop.control.stabilizer import Stabilizer
+            from hrpstop.control.stabilizer import Stabilizer, StabilizerGains
 
+            stabilizer_gains = self.config.stabilizer_gains
+            if stabilizer_gains is None and robot.stabilizer_defaults:
+                stabilizer_gains = StabilizerGains(**dict(robot.stabilizer_defaults))
             self.stabilizer = Stabilizer(
                 robot.sole,
                 self.gains.params.omega,
                 robot.mass,
                 self.dt,
-                self.config.stabilizer_gains,
+                stabilizer_gains,  # type: ignore[arg-type]
                 ankle_stiffness=ankle_stiffness(robot, model),
             )
         self._corrections: dict = {}

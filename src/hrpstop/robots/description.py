@@ -152,6 +152,13 @@ class RobotDescription:
         leg_joint_names: the actuated joints on the kinematic paths from the
             base to the feet (found from the model's structure, not from names).
         source: the robot file the description was read from ("" if none).
+        ik_defaults: ``(field, value)`` pairs of
+            :class:`~hrpstop.control.ik_interface.IkGains` that suit this robot,
+            used when the walking configuration gives no IK gains (a robot
+            file's ``[walking.ik]``); empty: the IK's defaults.
+        stabilizer_defaults: the same for
+            :class:`~hrpstop.control.stabilizer.StabilizerGains`
+            (``[walking.stabilizer]``).
     """
 
     name: str
@@ -174,6 +181,8 @@ class RobotDescription:
     feet: tuple[names.FootNames, names.FootNames] = field(default=names.FEET)
     leg_joint_names: tuple[str, ...] = ()
     source: str = ""
+    ik_defaults: tuple[tuple[str, float | bool], ...] = ()
+    stabilizer_defaults: tuple[tuple[str, float | bool], ...] = ()
 
     def __post_init__(self) -> None:
         n = len(self.joint_names)

@@ -50,6 +50,15 @@ prefixed with ``example-robot-data:`` / ``hrpstop:`` (see
     double_support = 0.1      # [s]
     step_width = 0.17         # [m]
 
+    [walking.ik]              # optional: the walking controller's defaults for this robot
+    free_angular_momentum = false   # IkGains fields (WALKING_IK_KEYS)
+    [walking.stabilizer]
+    state_feedback = 0.03           # StabilizerGains fields (WALKING_STABILIZER_KEYS)
+
+The ``[walking]`` tables are used when the walking configuration gives no IK
+or stabilizer gains (a caller's explicit gains win); a robot without them gets
+the controller's defaults.
+
 Unknown keys are errors (a typo must not be silently ignored).
 """
 
@@ -69,6 +78,8 @@ from hrpstop.robots.urdf_config import HumanoidUrdfConfig, ServoClass
 
 __all__ = [
     "REFERENCE_MASS",
+    "WALKING_IK_KEYS",
+    "WALKING_STABILIZER_KEYS",
     "load_robot_file",
     "read_robot_file",
     "robot_file_config",
@@ -81,7 +92,14 @@ _UPPER_SERVO = ServoClass("", kp=1500.0, kv=30.0, armature=0.05)  # kairo's arm 
 _TOP_KEYS = {
     "name", "title", "urdf", "mjcf", "srdf", "base_link", "torso_link", "ankle_links",
     "head_link", "head_sphere", "imu_position", "base_height", "sole", "half_sitting",
-    "locked_joints", "servo", "contact", "fall_links", "gait",
+    "locked_joints", "servo", "contact", "fall_links", "gait", "walking",
+}  # fmt: skip
+# The walking controller's gains a robot file may set (the layers forbid robots/ to
+# import control/; tests/test_g1_walks.py checks these are fields of the dataclasses).
+WALKING_IK_KEYS = {"free_angular_momentum": bool, "angular_momentum_weight": float}
+WALKING_STABILIZER_KEYS = {
+    "dcm": float, "cop": float, "cop_time": float, "cop_margin": float,
+    "state_feedback": float, "attitude": float,
 }  # fmt: skip
 _SECTION_KEYS = {
     "sole": {"length", "width", "ankle_to_heel", "ankle_height", "offset", "infer"},
@@ -89,6 +107,7 @@ _SECTION_KEYS = {
     "servo": {"scale_by_mass", "armature_from_srdf", "classes"},
     "contact": {"friction", "solref", "solimp"},
     "gait": {"step_length", "single_support", "double_support", "step_width"},
+    "walking": {"ik", "stabilizer"},
 }
 
 
@@ -246,6 +265,27 @@ def _servo(
     return (scaled(_UPPER_SERVO),), per_joint, armature
 
 
+def _walking(
+    path: Path, data: Mapping[str, Any], table: str, allowed: Mapping[str, type]
+) -> tuple[tuple[str, float | bool], ...]:
+    """The ``[walking.<table>]`` entries as sorted ``(field, value)`` pairs."""
+    values = data.get("walking", {}).get(table, {})
+    if not isinstance(values, Mapping):
+        raise RobotError(f"robot file {path}: [walking.{table}] must be a table")
+    _check_keys(f"[walking.{table}]", values, set(allowed), path)
+    out: list[tuple[str, float | bool]] = []
+    for key, value in sorted(values.items()):
+        if allowed[key] is bool:
+            if not isinstance(value, bool):
+                raise RobotError(
+                    f"robot file {path}: walking.{table}.{key} must be true or false, got {value!r}"
+                )
+            out.append((key, value))
+        else:
+            out.append((key, _number(path, f"walking.{table}.{key}", value)))
+    return tuple(out)
+
+
 def _gait(path: Path, data: Mapping[str, Any]) -> dict[str, float]:
     return {k: _number(path, f"gait.{k}", v) for k, v in data.get("gait", {}).items()}
 
@@ -362,6 +402,8 @@ def load_robot_file(path: Path | str, directory: Path | str | None = None) -> Ro
             )
     torso = _string(path, data, "torso_link")
     gait_values = _gait(path, data)
+    ik_defaults = _walking(path, data, "ik", WALKING_IK_KEYS)
+    stabilizer_defaults = _walking(path, data, "stabilizer", WALKING_STABILIZER_KEYS)
     description = describe_mjcf(
         name=name,
         title=str(data.get("title", name)),
@@ -376,6 +418,11 @@ def load_robot_file(path: Path | str, directory: Path | str | None = None) -> Ro
         gait = dataclasses.replace(description.gait, **gait_values)
     except ConfigError as error:
         raise RobotError(f"robot file {path}: {error}") from None
-    description = dataclasses.replace(description, gait=gait)
+    description = dataclasses.replace(
+        description,
+        gait=gait,
+        ik_defaults=ik_defaults,
+        stabilizer_defaults=stabilizer_defaults,
+    )
     compare_engines(description)
     return description
