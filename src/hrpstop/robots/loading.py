@@ -33,6 +33,7 @@ __all__ = [
     "mujoco_model",
     "new_data",
     "pinocchio_model",
+    "sole_scale",
     "suggest_gait",
 ]
 
@@ -183,7 +184,7 @@ def describe_mjcf(
     left = names.LEFT
     ankle_height = float(data.site(left.ankle_ft_site).xpos[2] - data.site(left.sole_site).xpos[2])
     if gait is None:
-        gait = suggest_gait(model, data)
+        gait = suggest_gait(model, data, sole)
     return RobotDescription(
         name=name,
         title=title,
@@ -209,18 +210,40 @@ def describe_mjcf(
 
 SINGLE_SUPPORT_PER_TIME_CONSTANT = 2.85  # kairo (HRP-2) 0.8 s over its √(z_c / g) = 0.28 s
 STEP_LENGTH_PER_LEG = 0.24  # kairo (HRP-2) 0.2 m step over its 0.83 m from first leg joint to sole
+DOUBLE_SUPPORT = 0.1  # [s] kairo (HRP-2)
+REFERENCE_SOLE_HALF_WIDTH = 0.069  # [m] kairo's (HRP-2's) sole, 0.138 m wide
 
 
-def suggest_gait(model: mujoco.MjModel, data: mujoco.MjData) -> GaitSuggestion:
-    """A gait scaled from the paper's HRP-2 gait by the legs of the robot at half-sitting.
+def sole_scale(sole: SoleGeometry | None) -> float:
+    """The sole's half-width over kairo's, at most 1 (1 without a sole) [1]."""
+    if sole is None:
+        return 1.0
+    return min(1.0, 0.5 * sole.width / REFERENCE_SOLE_HALF_WIDTH)
+
+
+def suggest_gait(
+    model: mujoco.MjModel, data: mujoco.MjData, sole: SoleGeometry | None = None
+) -> GaitSuggestion:
+    """A gait scaled from the paper's HRP-2 gait by the legs and the sole of the robot.
 
     * step width: the lateral distance between the two sole sites;
+    * single support: with ω = √(g / z_c), ω T_ss = :data:`SINGLE_SUPPORT_PER_TIME_CONSTANT`
+      + ln(r), r = the sole's half-width over kairo's (at most 1, see :func:`sole_scale`).
+      A DCM error grows by e^(ω T_ss) over a single support and the ZMP can
+      correct it only within the sole, so a sole r times as wide gets a single
+      support over which errors grow r times less: kairo's 2.85 time constants
+      (17x) for a 0.138 m sole, 2.02 (7.5x) for a 0.06 m one; rounded to 5 ms;
     * step length: :data:`STEP_LENGTH_PER_LEG` x the leg length (hip-to-sole
-      height of the first leg joint above the sole, legs straight);
-    * single support: :data:`SINGLE_SUPPORT_PER_TIME_CONSTANT` x √(z_c / g),
-      rounded to 5 ms; double support 0.1 s.
+      height of the first leg joint above the sole, legs straight) x the
+      single support's time constants over kairo's 2.85: the same speed in leg
+      lengths per time constant as HRP-2's gait;
+    * double support: :data:`DOUBLE_SUPPORT` / r, rounded to 5 ms (empirical:
+      measured on G1, a 6 cm sole, where 0.1 s fell and 0.2-0.23 s walked;
+      G1_NOTES.md).
 
-    ``data`` must hold the half-sitting state after ``mj_kinematics`` and ``mj_comPos``.
+    Without a ``sole`` (or for a sole as wide as kairo's or wider) this is the
+    gait scaled by the legs alone. ``data`` must hold the half-sitting state
+    after ``mj_kinematics`` and ``mj_comPos``.
     """
     from hrpstop.constants import GRAVITY
 
@@ -231,10 +254,14 @@ def suggest_gait(model: mujoco.MjModel, data: mujoco.MjData) -> GaitSuggestion:
     hip_z = straight.xanchor[model.joint(first_leg_joint).id][2]
     leg = float(hip_z - straight.site(names.LEFT.sole_site).xpos[2])
     com_height = float(data.subtree_com[0][2])
-    single = round(SINGLE_SUPPORT_PER_TIME_CONSTANT * np.sqrt(com_height / GRAVITY) / 0.005) * 0.005
+    r = sole_scale(sole)
+    time_constants = SINGLE_SUPPORT_PER_TIME_CONSTANT + float(np.log(r))
+    single = round(time_constants * np.sqrt(com_height / GRAVITY) / 0.005) * 0.005
+    step = STEP_LENGTH_PER_LEG * leg * time_constants / SINGLE_SUPPORT_PER_TIME_CONSTANT
+    double = round(DOUBLE_SUPPORT / r / 0.005) * 0.005
     return GaitSuggestion(
-        step_length=round(STEP_LENGTH_PER_LEG * leg, 3),
+        step_length=round(step, 3),
         single_support=float(single),
-        double_support=0.1,
+        double_support=round(float(double), 3),
         step_width=round(float(abs(left[1] - right[1])), 4),
     )

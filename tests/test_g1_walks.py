@@ -1,0 +1,132 @@
+"""A light robot with narrow feet walks from its TOML file alone (issue 14, item 5).
+
+Unitree G1 (example-robot-data, 33 kg, soles 0.17 x 0.06 m): the gait the
+package suggests from its legs *and its sole*, and the walking controller's
+defaults its file carries (``[walking.ik]``, ``[walking.stabilizer]``). The
+MuJoCo runs have a negative control: the same file without ``[walking]`` (the
+controller's HRP-2 defaults, the IK leaving the angular momentum free) falls.
+Measurements and reasons: G1_NOTES.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import mujoco
+import pytest
+
+from hrpstop.control.ik_interface import IkGains
+from hrpstop.control.stabilizer import StabilizerGains
+from hrpstop.control.walking import WalkingController
+from hrpstop.control.walking_config import WalkingConfig
+from hrpstop.errors import RobotError
+from hrpstop.pattern.gait import straight_walk
+from hrpstop.robots import get_robot, loading
+from hrpstop.robots.description import SoleGeometry
+from hrpstop.robots.robot_file import WALKING_IK_KEYS, WALKING_STABILIZER_KEYS
+from hrpstop.runs.judge import judge_walk
+from hrpstop.runs.walk import walk_params_for
+
+G1_FILE = Path(__file__).resolve().parents[1] / "models" / "g1" / "g1.toml"
+
+
+def _g1_variant(tmp_path: Path, name: str, drop: tuple[str, ...] = (), add: str = "") -> Path:
+    """G1's file without the tables ``drop`` (their headers, up to the next table)."""
+    out, skipping = [], False
+    for line in G1_FILE.read_text().splitlines():
+        if line.startswith("["):
+            skipping = line.strip().strip("[]") in drop
+        if line.startswith("name = "):
+            line = f'name = "{name}"'
+        if not skipping:
+            out.append(line)
+    path = tmp_path / f"{name}.toml"
+    path.write_text("\n".join(out) + "\n" + add)
+    return path
+
+
+def test_walking_keys_are_fields_of_the_gains():
+    ik = {f.name: type(f.default) for f in dataclasses.fields(IkGains)}
+    stab = {f.name: type(f.default) for f in dataclasses.fields(StabilizerGains)}
+    for key, kind in WALKING_IK_KEYS.items():
+        assert ik[key] is kind, key
+    for key, kind in WALKING_STABILIZER_KEYS.items():
+        assert stab[key] is kind, key
+
+
+def test_walking_tables_reach_the_controller_and_an_explicit_config_wins():
+    robot = get_robot(G1_FILE)
+    assert robot.ik_defaults == (("free_angular_momentum", False),)
+    assert robot.stabilizer_defaults == (("state_feedback", 0.03),)
+    model = loading.pinocchio_model(robot)
+    plan = straight_walk(walk_params_for(robot, 1))
+    c = WalkingController(robot, model, plan)
+    assert c.ik.gains.free_angular_momentum is False
+    assert c.stabilizer.gains.state_feedback == 0.03
+    explicit = WalkingConfig(ik_gains=IkGains(), stabilizer_gains=StabilizerGains())
+    c = WalkingController(robot, model, plan, explicit)
+    assert c.ik.gains.free_angular_momentum is True
+    assert c.stabilizer.gains.state_feedback == StabilizerGains().state_feedback
+    kairo = get_robot("kairo")  # no [walking]: the controller's own defaults
+    assert kairo.ik_defaults == () and kairo.stabilizer_defaults == ()
+    c = WalkingController(kairo, loading.pinocchio_model(kairo), straight_walk(
+        walk_params_for(kairo, 1)))  # fmt: skip
+    assert c.ik.gains == IkGains() and c.stabilizer.gains == StabilizerGains()
+
+
+def test_walking_table_errors(tmp_path):
+    bad = tmp_path / "g1_typo.toml"
+    bad.write_text(G1_FILE.read_text().replace("state_feedback = 0.03", "state_feedbak = 0.03"))
+    with pytest.raises(RobotError, match="state_feedbak"):
+        get_robot(bad)
+    bad = tmp_path / "g1_bool.toml"
+    bad.write_text(
+        G1_FILE.read_text().replace("free_angular_momentum = false", "free_angular_momentum = 0")
+    )
+    with pytest.raises(RobotError, match="true or false"):
+        get_robot(bad)
+
+
+def test_sole_scale():
+    assert loading.sole_scale(None) == 1.0
+    assert loading.sole_scale(SoleGeometry(0.2172, 0.138, 0.059)) == pytest.approx(1.0)
+    assert loading.sole_scale(SoleGeometry(0.25, 0.2, 0.1)) == 1.0  # wider: HRP-2's gait
+    assert loading.sole_scale(SoleGeometry(0.17, 0.06, 0.085)) == pytest.approx(0.03 / 0.069)
+
+
+def test_suggested_gait_scales_with_the_sole(tmp_path):
+    """G1 without [gait]: shorter, quicker steps and a longer double support than by the legs."""
+    robot = get_robot(_g1_variant(tmp_path, "g1_suggested", drop=("gait",)))
+    assert robot.gait.single_support == pytest.approx(0.525)  # 2.02 time constants, not 2.85
+    assert robot.gait.step_length == pytest.approx(0.117)  # 0.165 by the legs alone
+    assert robot.gait.double_support == pytest.approx(0.23)  # 0.1 / (0.03 / 0.069)
+    assert robot.gait.step_width == pytest.approx(0.237)
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    legs_only = loading.suggest_gait(model, data)  # no sole: the former suggestion
+    assert legs_only.single_support == pytest.approx(0.745)
+    assert legs_only.step_length == pytest.approx(0.165)
+    assert legs_only.double_support == pytest.approx(0.1)
+
+
+def test_g1_walks_4_steps_from_its_file_and_falls_without_its_walking_tables(tmp_path):
+    summary = judge_walk(G1_FILE, 4)
+    assert not summary["failed"], summary["failure_reason"]
+    assert summary["min_support_margin"] > 0.003 and summary["edge_time"] == 0.0
+    assert summary["at_rest"]
+    # Negative control: the controller's HRP-2 defaults (angular momentum free).
+    plain = judge_walk(
+        _g1_variant(tmp_path, "g1_plain", drop=("walking.ik", "walking.stabilizer")), 4
+    )
+    assert plain["failed"]
+    assert "fall" in plain["failure_reason"]
+
+
+def test_g1_walks_4_steps_with_the_suggested_gait(tmp_path):
+    summary = judge_walk(_g1_variant(tmp_path, "g1_suggested", drop=("gait",)), 4)
+    assert not summary["failed"], summary["failure_reason"]
+    assert summary["at_rest"]
