@@ -5,7 +5,7 @@ package suggests from its legs *and its sole*, and the walking controller's
 defaults its file carries (``[walking.ik]``, ``[walking.stabilizer]``). The
 MuJoCo runs have a negative control: the same file without ``[walking]`` (the
 controller's HRP-2 defaults, the IK leaving the angular momentum free) falls.
-Measurements and reasons: G1_NOTES.md.
+Measurements and reasons: models/g1/NOTES.md.
 """
 
 from __future__ import annotations

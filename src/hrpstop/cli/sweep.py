@@ -58,9 +58,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--angular-momentum-task",
-        action="store_true",
-        help="gait-cycle sweep: control the centroidal angular momentum L in the whole-body "
-        "IK (default: L free)",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="gait-cycle sweep: control (or, with --no-..., leave free) the centroidal angular "
+        "momentum L in the whole-body IK (default: the robot's, L free unless its file says so)",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -111,7 +112,7 @@ def _run(args: argparse.Namespace) -> int:
     from hrpstop.errors import ConfigError
 
     if args.trials is not None:
-        if args.angular_momentum_task:
+        if args.angular_momentum_task is not None:
             raise ConfigError("--angular-momentum-task is for a sweep of the gait cycle")
         if args.ending is not None:
             raise ConfigError(
@@ -131,6 +132,8 @@ def _controller(args: argparse.Namespace) -> Any:
     from hrpstop.control.ik_interface import IkGains
     from hrpstop.control.walking_config import WalkingConfig
 
+    if args.angular_momentum_task is None:
+        return WalkingConfig()  # the robot's default IK gains
     return WalkingConfig(ik_gains=IkGains(free_angular_momentum=not args.angular_momentum_task))
 
 

@@ -239,7 +239,7 @@ def suggest_gait(
       lengths per time constant as HRP-2's gait;
     * double support: :data:`DOUBLE_SUPPORT` / r, rounded to 5 ms (empirical:
       measured on G1, a 6 cm sole, where 0.1 s fell and 0.2-0.23 s walked;
-      G1_NOTES.md).
+      models/g1/NOTES.md).
 
     Without a ``sole`` (or for a sole as wide as kairo's or wider) this is the
     gait scaled by the legs alone. ``data`` must hold the half-sitting state

@@ -227,10 +227,13 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
         robot=robot.name,
         cpu_count=os.cpu_count(),
         disturbance=None if cfg.disturbance is None else cfg.disturbance.to_dict(),
-        angular_momentum_task=not _ik_gains(cfg.controller).free_angular_momentum,
+        angular_momentum_task=not _ik_gains(cfg.controller, robot).free_angular_momentum,
     )
     return {"rows": rows, "summary": summary}
 
 
-def _ik_gains(controller: WalkingConfig) -> IkGains:
-    return controller.ik_gains if isinstance(controller.ik_gains, IkGains) else IkGains()
+def _ik_gains(controller: WalkingConfig, robot: Any) -> IkGains:
+    """The IK gains the trials ran with: the configuration's, else the robot's defaults."""
+    if isinstance(controller.ik_gains, IkGains):
+        return controller.ik_gains
+    return IkGains(**dict(robot.ik_defaults or {}))
