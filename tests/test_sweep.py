@@ -55,6 +55,15 @@ def test_small_sweep_map3d_never_falls_and_is_shorter_in_single_support(sweep):
             assert m3["com_travel_after_command"] < fs["com_travel_after_command"]
 
 
+def test_sweep_trials_judge_only_the_landings_they_saw(sweep):
+    # Each sweep trial restarts from a snapshot taken during the walk: the landings
+    # before it were never seen by its judge and must not count as missed (they gave
+    # touchdown errors of several seconds, the time since those landings).
+    result, _ = sweep
+    for r in result["rows"]:
+        assert r["touchdown_error"] is not None and r["touchdown_error"] < 0.3, r
+
+
 def test_a_trial_from_a_snapshot_is_the_trial_from_standing():
     spec = TrialSpec(robot="kairo", n_steps=6, method="map3d")
     plan = spec.plan

@@ -129,6 +129,9 @@ class BalanceJudge(Observer):
         self.touchdowns: list[tuple[str, float, float]] = []  # (side, actual, planned) [s]
         self.bounces = 0
         self._off_since = [-math.inf, -math.inf]  # [s] when each foot last lifted off
+        # [s] when each foot last came down (a foot on the floor at the start: then).
+        t0 = float(loop.session.time)
+        self._down_since = [t0 if on else -math.inf for on in self._touch.state]
         self._last_com: np.ndarray | None = None
         self.fell = False
         self.fall_reason: str | None = None
@@ -139,6 +142,9 @@ class BalanceJudge(Observer):
         self.last_time = 0.0
         self._plan = loop.session.controller.plan
         self._controller = loop.session.controller
+        # [s] plan time the judging starts: a trial restarted from a snapshot (the sweeps)
+        # has not seen the landings before it, which must not count as missed.
+        self._start_time = float(loop.session.time)
         self._started = True
 
     # ---- per tick ------------------------------------------------------------------------
@@ -211,10 +217,15 @@ class BalanceJudge(Observer):
                 if t - self._off_since[k] < r.min_flight:
                     self.bounces += 1
                     continue
-                planned = _planned_landing(plan, side, t)
-                if planned is not None and not any(
-                    s == side and p == planned for s, _, p in self.touchdowns
-                ):
+                step = _planned_step(plan, side, t)
+                down_since, self._down_since[k] = self._down_since[k], t
+                # A landing only if the plan lifted this foot since it last came down;
+                # otherwise a standing foot was unloaded and loaded again (stopping in
+                # place shifts the weight onto one foot).
+                if step is None or step.liftoff_time < down_since:
+                    continue
+                planned = step.landing_time
+                if not any(s == side and p == planned for s, _, p in self.touchdowns):
                     self.touchdowns.append((side, t, planned))
         # Rest after the reference ends (CoM speed by finite differences).
         check_at = plan.end_time + r.rest_delay
@@ -231,10 +242,10 @@ class BalanceJudge(Observer):
 
     # ---- verdict -----------------------------------------------------------------------
     def _missed_touchdowns(self) -> list[tuple[str, float]]:
-        """Planned landings (well before the end) without a detected touchdown after lift-off."""
+        """Planned landings (well before the end) of swings begun while judging, not detected."""
         missed = []
         for step in self._plan.steps:
-            if step.landing_time + 0.2 > self.last_time:
+            if step.landing_time + 0.2 > self.last_time or step.liftoff_time < self._start_time:
                 continue
             hit = any(
                 s == step.foot and abs(p - step.landing_time) < 1e-9 for s, _, p in self.touchdowns
@@ -289,12 +300,12 @@ class BalanceJudge(Observer):
         return out
 
 
-def _planned_landing(plan: Any, side: str, t: float) -> float | None:
-    """Planned landing time of ``side``'s latest step that lifted off before ``t``."""
+def _planned_step(plan: Any, side: str, t: float) -> Any:
+    """``side``'s latest planned step that lifted off before ``t`` (None if none)."""
     best = None
     for step in plan.steps:
         if step.foot == side and step.liftoff_time < t:
-            best = step.landing_time if best is None or step.landing_time > best else best
+            best = step if best is None or step.landing_time > best.landing_time else best
     return best
 
 
