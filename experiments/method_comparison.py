@@ -191,6 +191,11 @@ def compare(rows: list[dict], args: argparse.Namespace, command: str, how: str, 
             if single
             else None,
             "landing_soon": sum(bool(r["landing_soon"]) for r in rs),
+            # The balance rule (hrpstop.runs.judge): falls, tilt, edge time, slip, rest.
+            "failures": sum(bool(r.get("failed")) for r in rs),
+            "failure_times": [r["t_cycle"] for r in rs if r.get("failed")],
+            "failure_reasons": sorted({r["failure_reason"] for r in rs if r.get("failed")}),
+            "below_10mm": sum(_num(r["min_support_margin"]) < 0.010 for r in rs),
             "min_support_margin": float(np.nanmin([_num(r["min_support_margin"]) for r in rs])),
         }
     n_times = len(by["map3d"])
@@ -256,6 +261,31 @@ def compare(rows: list[dict], args: argparse.Namespace, command: str, how: str, 
                     f"{m}_falls", f"falls with {m}", "", None, per[m]["falls"], source="MuJoCo"
                 )
             )
+    for m, p in per.items():
+        reasons = "; ".join(p["failure_reasons"])
+        times = ", ".join(f"{t:.3f}" for t in p["failure_times"][:6])
+        comparisons += [
+            Comparison(
+                f"{m}_failures",
+                f"failures by the balance rule ({m}): fall, tilt > 2°, edge time > 0.05 s, "
+                "slip > 10 mm, not at rest",
+                "",
+                None,
+                p["failures"],
+                None,
+                f"at t_cycle {times} s: {reasons}" if p["failures"] else "",
+                "MuJoCo",
+            ),
+            Comparison(
+                f"{m}_min_margin",
+                f"least measured-ZMP margin in the loaded soles' hull ({m}); command times "
+                "below 10 mm",
+                "mm",
+                None,
+                f"{1e3 * p['min_support_margin']:.1f}; {p['below_10mm']}/{p['trials']}",
+                source="MuJoCo",
+            ),
+        ]
     for m, p in per.items():
         comparisons.append(
             Comparison(

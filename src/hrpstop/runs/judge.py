@@ -121,6 +121,7 @@ class BalanceJudge(Observer):
         self._anchor: list[np.ndarray | None] = [None, None]  # (4, 2) corners when loaded
         self.min_margin = math.inf
         self.edge_ticks = 0
+        self.undefined_zmp_ticks = 0  # loaded ticks without a measured ZMP (see on_tick)
         self.loaded_ticks = 0
         self.max_tilt = 0.0  # [rad]
         self.max_slip = 0.0  # [m]
@@ -169,10 +170,15 @@ class BalanceJudge(Observer):
         corners = self._sole_corners()
         # Support hull of the soles bearing load, and the measured ZMP's margin in it.
         bearing = fz >= r.contact_force
-        if bearing.any():
+        zmp = meas.zmp_in_world
+        if bearing.any() and not np.all(np.isfinite(zmp)):
+            # The F/T total is not positive although one foot bears load: an airborne
+            # foot's sensor reads its own inertia (up to ~0.05 W) against a foot that
+            # is just being loaded. No measured ZMP exists this tick; it is counted.
+            self.undefined_zmp_ticks += 1
+        elif bearing.any():
             hull = convex_hull(corners[bearing][..., :2].reshape(-1, 2))
-            zmp = meas.zmp_in_world
-            if np.all(np.isfinite(zmp)) and len(hull) >= 3:
+            if len(hull) >= 3:
                 margin = float(signed_distance_to_polygon(zmp[None], hull)[0])
             else:
                 margin = -math.inf
@@ -269,6 +275,7 @@ class BalanceJudge(Observer):
             "max_slip": self.max_slip,
             "zmp_error_rms": math.sqrt(self._zmp_sq / self._zmp_n) if self._zmp_n else None,
             "touchdown_error": max(errors) if errors else None,
+            "undefined_zmp_ticks": self.undefined_zmp_ticks,
             "touchdowns": len(self.touchdowns),
             "touchdown_bounces": self.bounces,
             "missed_touchdowns": len(missed),
