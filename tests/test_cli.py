@@ -73,3 +73,13 @@ def test_bench_preview(capsys):
     assert main(["bench", "--quick", "--only", "preview", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["preview_tick_us"] > 0
+
+
+def test_walk_plot_writes_the_zmp_figure_and_refuses_another_suffix(tmp_path, capsys):
+    png = tmp_path / "walk.png"
+    assert main(["walk", "--steps", "1", "--plot", str(png), "--json"]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert json.loads(capsys.readouterr().out)["plot"] == str(png)
+    assert main(["walk", "--steps", "1", "--plot", str(tmp_path / "walk.pdf")]) == 2
+    assert "must end in .png" in capsys.readouterr().err
+    assert not (tmp_path / "walk.pdf").exists()

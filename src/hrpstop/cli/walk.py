@@ -28,6 +28,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
     p.add_argument(
+        "--plot",
+        default=None,
+        metavar="PNG",
+        help="write the measured and reference ZMP against the support polygon to this PNG",
+    )
+    p.add_argument(
         "--states",
         default=None,
         metavar="PATH.npz",
@@ -46,6 +52,8 @@ def _run(args: argparse.Namespace) -> int:
 
     if args.steps < 1 or args.steps > 100:
         raise ConfigError(f"--steps={args.steps}; valid: 1..100")
+    if args.plot is not None and not str(args.plot).endswith(".png"):
+        raise ConfigError(f"--plot={args.plot!r} must end in .png")
     from hrpstop.control.ik_interface import IkGains
 
     ik = None  # the robot's IK gains (its file's [walking.ik]), or the IK's defaults
@@ -90,6 +98,14 @@ def _run(args: argparse.Namespace) -> int:
         model = loading.mujoco_model(get_robot(args.robot))
         render_video(model, arr["qpos"], arr["time"], args.video, size=(480, 360))
         summary["video"] = args.video
+    if args.plot:
+        from hrpstop.robots.registry import get_robot
+        from hrpstop.viz.plots import plot_zmp_vs_polygon
+
+        plot_zmp_vs_polygon(
+            trace, args.plot, title=f"{get_robot(args.robot).name}: {args.steps}-step walk"
+        )
+        summary["plot"] = args.plot
     if args.json:
         emit_json(summary)
     else:
