@@ -83,7 +83,8 @@ def summarize(lines: list[dict], cfg: Any, bins: int = 6) -> dict[str, Any]:
         "trials": len(lines),
         "walk_fell": len(lines) - len(valid),
         "walk_fell_trials": [ln["trial"] for ln in lines if ln["walk_fell"] is not None],
-        "success": "no fall from the command to the end of the stop run",
+        "success": "not failed by the balance rule (hrpstop.runs.judge: fall, tilt, edge "
+        "time, slip, rest) from the command to the end of the stop run",
         "push_edges": edges,
     }
     ok = {m: [not _failed(ln["results"][m]) for ln in valid] for m in methods}
