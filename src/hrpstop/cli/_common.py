@@ -13,3 +13,72 @@ def emit_json(obj: Any) -> None:
     """Print ``obj`` as indented JSON on standard output."""
     json.dump(to_jsonable(obj), sys.stdout, indent=2)
     sys.stdout.write("\n")
+
+
+def add_trial_outputs(p: Any) -> None:
+    """The options ``walk`` and ``stop`` share: IK choice and what a run writes."""
+    import argparse
+
+    p.add_argument("--rrd", default=None, help="write a Rerun recording to this path")
+    p.add_argument("--frames", default=None, help="write a filmstrip PNG of MuJoCo renders")
+    p.add_argument(
+        "--angular-momentum-task",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="control (or, with --no-..., leave free) the centroidal angular momentum L in "
+        "the whole-body IK (default: the robot's, L free unless its file says otherwise)",
+    )
+    p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
+    p.add_argument(
+        "--states",
+        default=None,
+        metavar="PATH.npz",
+        help="write the per-tick MuJoCo state trajectory and the scene MJCF to this .npz "
+        "(replay it with `hrpstop replay --states PATH.npz --frames F.png`)",
+    )
+
+
+def ik_gains_from(args: Any) -> Any:
+    """IkGains for ``--[no-]angular-momentum-task``; None (the robot's) when not given."""
+    if args.angular_momentum_task is None:
+        return None
+    from hrpstop.control.ik_interface import IkGains
+
+    return IkGains(free_angular_momentum=not args.angular_momentum_task)
+
+
+def trial_observers(args: Any) -> list[Any]:
+    """The observers ``--states`` and ``--rrd`` ask for (the state file's suffix is checked now)."""
+    observers: list[Any] = []
+    if args.states is not None:
+        from hrpstop.runs.states import StateRecorder
+
+        observers.append(StateRecorder(args.states))
+    if args.rrd is not None:
+        from hrpstop.viz.rerun_observer import RerunObserver
+
+        observers.append(RerunObserver(args.rrd))
+    return observers
+
+
+def write_renders(
+    args: Any, model: Any, trace: Any, out: dict, title: str, marks: dict | None = None
+) -> None:
+    """``--frames`` and ``--video`` of a finished run's trace; their paths go into ``out``."""
+    import numpy as np
+
+    if args.frames:
+        from hrpstop.viz.filmstrip import render_filmstrip
+
+        render_filmstrip(
+            model, np.asarray(trace.qpos), np.asarray(trace.time), args.frames,
+            marks=marks or {}, title=title,
+        )  # fmt: skip
+        out["frames"] = args.frames
+    if args.video:
+        from hrpstop.viz.video import render_video
+
+        render_video(
+            model, np.asarray(trace.qpos), np.asarray(trace.time), args.video, size=(480, 360)
+        )
+        out["video"] = args.video

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from hrpstop.cli._common import add_trial_outputs
 from hrpstop.pattern.ending import ENDING_KINDS
 
 
@@ -56,32 +57,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "push_dir, push_time, push_duration, mass_error, com_error, ft_noise, ft_delay, "
         "friction, floor_tilt, step_height, step_at, seed)",
     )
-    p.add_argument("--rrd", default=None, help="write a Rerun recording to this path")
-    p.add_argument("--frames", default=None, help="write a filmstrip PNG of MuJoCo renders")
-    p.add_argument(
-        "--angular-momentum-task",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="control (or, with --no-..., leave free) the centroidal angular momentum L in "
-        "the whole-body IK (default: the robot's, L free unless its file says otherwise)",
-    )
-    p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
-    p.add_argument(
-        "--states",
-        default=None,
-        metavar="PATH.npz",
-        help="write the per-tick MuJoCo state trajectory and the scene MJCF to this .npz "
-        "(replay it with `hrpstop replay --states PATH.npz --frames F.png`)",
-    )
+    add_trial_outputs(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
-    import numpy as np
 
-    from hrpstop.cli._common import emit_json
-    from hrpstop.control.ik_interface import IkGains
+    from hrpstop.cli._common import emit_json, ik_gains_from, trial_observers, write_renders
     from hrpstop.control.walking_config import WalkingConfig
     from hrpstop.errors import ConfigError
     from hrpstop.runs.spec import StopTrigger, TrialSpec
@@ -118,53 +101,20 @@ def _run(args: argparse.Namespace) -> int:
         disturbance=disturbance,
         map_path=args.map,
         ending=args.ending,
-        controller=WalkingConfig(
-            ik_gains=None
-            if args.angular_momentum_task is None
-            else IkGains(free_angular_momentum=not args.angular_momentum_task)
-        ),
+        controller=WalkingConfig(ik_gains=ik_gains_from(args)),
     )
-    observers = []
-    if args.rrd is not None:
-        from hrpstop.viz.rerun_observer import RerunObserver
-
-        observers.append(RerunObserver(args.rrd))
-    if args.states is not None:
-        from hrpstop.runs.states import StateRecorder
-
-        observers.insert(0, StateRecorder(args.states))  # checks the suffix before the run
+    observers = trial_observers(args)
     done = run_trial(spec, observers)
     result = done.result.to_row()
     result["rrd"] = args.rrd
     result["states"] = args.states
-    if args.frames is not None:
-        from hrpstop.viz.filmstrip import render_filmstrip
-
-        marks = {}
-        if result.get("command_time") is not None:
-            marks[float(result["command_time"])] = "stop command"
-        trace = done.run.trace
-        render_filmstrip(
-            done.trial.session.sim.model,
-            np.asarray(trace.qpos),
-            np.asarray(trace.time),
-            args.frames,
-            marks=marks,
-            title=f"{done.trial.robot.name}, {args.method}: stop trial",
-        )
-        result["frames"] = args.frames
-    if args.video is not None:
-        from hrpstop.viz.video import render_video
-
-        trace = done.run.trace
-        render_video(
-            done.trial.session.sim.model,
-            np.asarray(trace.qpos),
-            np.asarray(trace.time),
-            args.video,
-            size=(480, 360),
-        )
-        result["video"] = args.video
+    marks = {}
+    if result.get("command_time") is not None:
+        marks[float(result["command_time"])] = "stop command"
+    write_renders(
+        args, done.trial.session.sim.model, done.run.trace, result,
+        f"{done.trial.robot.name}, {args.method}: stop trial", marks,
+    )  # fmt: skip
     if args.json:
         emit_json(result)
     else:

@@ -129,12 +129,10 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _controller(args: argparse.Namespace) -> Any:
-    from hrpstop.control.ik_interface import IkGains
+    from hrpstop.cli._common import ik_gains_from
     from hrpstop.control.walking_config import WalkingConfig
 
-    if args.angular_momentum_task is None:
-        return WalkingConfig()  # the robot's default IK gains
-    return WalkingConfig(ik_gains=IkGains(free_angular_momentum=not args.angular_momentum_task))
+    return WalkingConfig(ik_gains=ik_gains_from(args))  # None: the robot's default IK gains
 
 
 def _run_cycle(args: argparse.Namespace) -> int:
