@@ -54,6 +54,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     pl.add_argument("--out", required=True, help="output folder")
     pl.set_defaults(func=_plot)
 
+    from hrpstop.cli import map_validate
+
+    map_validate.register(sub)
+
 
 def _config_from(args: argparse.Namespace):
     import dataclasses

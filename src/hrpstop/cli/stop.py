@@ -34,9 +34,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     when.add_argument(
         "--range-threshold", type=float, default=0.8, help="range that triggers the stop [m]"
     )
-    p.add_argument("--method", default="map3d", help="stop method (hrpstop stop --list-methods)")
+    p.add_argument(
+        "--method",
+        default=None,
+        help="stop method (hrpstop stop --list-methods; default map3d, or forced with --ts1)",
+    )
     p.add_argument("--list-methods", action="store_true", help="print the method names and exit")
-    p.add_argument("--s1", type=float, default=None, help="requested foothold s1 [m]")
+    p.add_argument(
+        "--s1",
+        type=float,
+        default=None,
+        help="requested foothold s1 [m] (the map methods take the admissible s1 nearest it); "
+        "with --ts1 the step length itself",
+    )
+    p.add_argument(
+        "--ts1",
+        type=float,
+        default=None,
+        help="force the step: land at T_s1 [s] on the step's phase clock with step length "
+        "--s1 (method 'forced'; the JSON gives the criteria map's verdict on that step)",
+    )
     p.add_argument("--map", default=None, help="criteria map file (default: built and cached)")
     p.add_argument(
         "--ending",
@@ -92,12 +109,20 @@ def _run(args: argparse.Namespace) -> int:
         )
     elif args.tc is None and args.at is None:
         raise ConfigError("say when the stop comes: --tc T [--step n], --at S, or --obstacle-*")
+    method = args.method or ("forced" if args.ts1 is not None else "map3d")
+    if args.ts1 is not None and method != "forced":
+        raise ConfigError(
+            f"--ts1 forces the step (method 'forced'); --method {method} chooses its own"
+        )
+    if method == "forced" and (args.s1 is None or args.ts1 is None):
+        raise ConfigError("the forced stop needs its step: --s1 M and --ts1 S")
     spec = TrialSpec(
         robot=args.robot,
         n_steps=args.steps,
-        method=args.method,
+        method=method,
         trigger=StopTrigger(tc=args.tc, step=args.step, at=args.at, obstacle=obstacle),
         s1_request=args.s1,
+        ts1_request=args.ts1,
         disturbance=disturbance,
         map_path=args.map,
         ending=args.ending,
@@ -113,7 +138,7 @@ def _run(args: argparse.Namespace) -> int:
         marks[float(result["command_time"])] = "stop command"
     write_renders(
         args, done.trial.session.sim.model, done.run.trace, result,
-        f"{done.trial.robot.name}, {args.method}: stop trial", marks,
+        f"{done.trial.robot.name}, {method}: stop trial", marks,
     )  # fmt: skip
     if args.json:
         emit_json(result)

@@ -75,7 +75,10 @@ class TrialSpec:
         method: Stop method name (:func:`hrpstop.stopping.methods.list_methods`);
             None walks without a stop.
         trigger: When the command comes (None with a method: at the first tick).
-        s1_request: Wished foothold of the command [m].
+        s1_request: Wished foothold of the command [m]; the step length itself for
+            the ``forced`` method.
+        ts1_request: Landing time of the ``forced`` method's step [s, on the phase
+            clock of the step in single support]; only for that method.
         disturbance: Pushes, model error, F/T noise and delay, floor changes. Model,
             floor and sensor disturbances act from the start; a push is timed from
             the stop command (from the plan's start in a walk without a stop).
@@ -91,6 +94,7 @@ class TrialSpec:
     method: str | None = DEFAULT_METHOD
     trigger: StopTrigger | None = None
     s1_request: float | None = None
+    ts1_request: float | None = None
     disturbance: Disturbance | None = None
     controller: WalkingConfig = field(default_factory=WalkingConfig)
     map_path: str | None = None
@@ -100,6 +104,16 @@ class TrialSpec:
         object.__setattr__(self, "robot", robot_reference(self.robot))
         if self.method is not None and self.method not in list_methods():
             get_method(self.method, None)  # type: ignore[arg-type]  # raises, listing the names
+        if self.method == "forced" and (self.s1_request is None or self.ts1_request is None):
+            raise ConfigError(
+                "the forced stop method needs s1_request [m] and ts1_request [s] "
+                "(hrpstop stop --s1 M --ts1 S)"
+            )
+        if self.ts1_request is not None and self.method != "forced":
+            raise ConfigError(
+                f"ts1_request={self.ts1_request} s is the forced method's landing time; "
+                f"method={self.method!r} chooses its own (use method='forced')"
+            )
         if self.n_steps < 0:
             raise ConfigError(f"n_steps={self.n_steps}; valid: >= 0")
         if self.ending is not None and not isinstance(self.ending, StopEnding):
@@ -173,15 +187,25 @@ class TrialSpec:
             base=base,
         )
 
-    def method_context(self, cache_dir: str | None = None) -> MethodContext:
-        """What the stop method prepares from (with :meth:`map_config`)."""
+    def method_context(
+        self, cache_dir: str | None = None, method: str | None = None
+    ) -> MethodContext:
+        """What the stop method ``method`` (default :attr:`method`) prepares from.
+
+        With :meth:`map_config`, and for ``forced`` the step (s1_request, ts1_request).
+        """
+        name = self.method if method is None else method
+        forced = None
+        if name == "forced" and self.s1_request is not None and self.ts1_request is not None:
+            forced = (self.s1_request, self.ts1_request)
         return MethodContext(
-            self.walk, self.preview, self.map_path, cache_dir, self.ending, self.map_config()
-        )
+            self.walk, self.preview, self.map_path, cache_dir, self.ending, self.map_config(),
+            forced=forced,
+        )  # fmt: skip
 
     def stop_method(self, name: str | None = None) -> StopMethod:
         """The stop method ``name`` (default: :attr:`method`), prepared for this trial."""
         name = self.method if name is None else name
         if name is None:
             raise ConfigError("this trial has no stop method (method=None walks without a stop)")
-        return get_method(name, self.method_context())
+        return get_method(name, self.method_context(method=name))

@@ -58,6 +58,7 @@ class MethodContext:
             ``controller_params``, with the robot's V_L and t_c grid; see
             :meth:`hrpstop.runs.spec.TrialSpec.map_config`). None: the paper's
             V_L and a grid over ``walk``'s single support.
+        forced: (s1 [m], T_s1 [s]) of the ``forced`` method (None for the others).
     """
 
     walk: WalkParams
@@ -66,6 +67,7 @@ class MethodContext:
     cache_dir: str | None = None
     ending: StopEnding | None = None
     map_config: Any = None
+    forced: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,88 @@
+"""The validation's Markdown summary (``validation.md``), from its summary dict."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from hrpstop.robustness.wilson import Rate
+
+__all__ = ["markdown"]
+
+
+def _rate(d: dict[str, Any]) -> str:
+    return Rate(d["successes"], d["trials"]).text()
+
+
+def _mm(v: float | None) -> str:
+    return "-" if v is None else f"{1000 * v:+.0f}"
+
+
+def markdown(summary: dict[str, Any], params: dict[str, Any], figures: dict[str, str]) -> str:
+    """The summary as Markdown: confusion matrix, rates, per-t_c counts, boundaries, V_L."""
+    m = summary["matrix"]
+    out = [
+        f"# Does the criteria map predict physics? ({summary['robot']}, "
+        f"V_L = {summary['vl_map']:g} m)",
+        "",
+        f"{summary['cells']} forced stops at {len(params['tc'])} command times, up to "
+        f"{params['n_ts1']} landing times each, step lengths at "
+        f"{', '.join(f'{1000 * o:+.0f}' for o in params['offsets'])} mm around each boundary "
+        "of the map's admissible s1 interval; each judged by the balance failure rule. "
+        f"{summary['not_executed']} could not be executed (the swing could not make the "
+        "landing within its joint speed limits; the original step was kept) and are left out.",
+        "",
+        "| map \\ MuJoCo | safe | failed |",
+        "|---|---:|---:|",
+        f"| admissible | {m['admissible']['safe']} | "
+        f"**{m['admissible']['failed']}** (false safe) |",
+        f"| inadmissible | {m['inadmissible']['safe']} (false unsafe) | "
+        f"{m['inadmissible']['failed']} |",
+        "",
+        f"- P(safe | admissible) = {_rate(summary['safe_if_admissible'])} (95 % Wilson)",
+        f"- P(failed | inadmissible) = {_rate(summary['failed_if_inadmissible'])}",
+        f"- failure reasons: {summary['failure_reasons'] or 'none'}",
+        f"- worst command time (most disagreements): t_c = {summary['worst_tc']} s",
+        "",
+        "## Per command time",
+        "",
+        "| t_c [s] | cells | false safe | false unsafe |",
+        "|---:|---:|---:|---:|",
+    ]
+    for r in summary["per_tc"]:
+        out.append(f"| {r['tc']:.3f} | {r['cells']} | {r['false_safe']} | {r['false_unsafe']} |")
+    out += [
+        "",
+        "## Boundaries: the map's and the physical one [mm]",
+        "",
+        "The physical boundary is the last safe tested s1 walking outwards from inside the "
+        "map's interval (`≥`/`≤`: no tested cell failed, it lies beyond; `none`: the innermost "
+        "tested cell failed).",
+        "",
+        "| t_c [s] | T_s1 [s] | side | map s1 | physical s1 | false safe | false unsafe |",
+        "|---:|---:|---|---:|---:|---:|---:|",
+    ]
+    for r in summary["boundaries"]:
+        phys = "none" if r["physical_s1"] is None else _mm(r["physical_s1"])
+        if r["censored"]:
+            phys = ("≤ " if r["side"] == "lo" else "≥ ") + phys
+        out.append(
+            f"| {r['tc']:.3f} | {r['ts1']:.3f} | {r['side']} | {_mm(r['map_s1'])} | {phys} | "
+            f"{r['false_safe']} | {r['false_unsafe']} |"
+        )
+    if "vl" in summary:
+        v = summary["vl"]
+        out += ["", "## V_L for this robot", "",
+                "The same cells, judged by the robot's map built at each V_L:", "",
+                "| V_L [m] | admissible cells | false safe | false unsafe |",
+                "|---:|---:|---:|---:|"]  # fmt: skip
+        for r in v["rows"]:
+            out.append(f"| {r['vl']:g} | {r['admissible']} | {r['false_safe']} | "
+                       f"{r['false_unsafe']} |")  # fmt: skip
+        bound = "" if v["bounded"] else " (no candidate admitted a failed cell: not bounded)"
+        out += ["", f"Largest V_L with no false safe among the tested cells: "
+                f"**{v['largest_vl']}**{bound}."]  # fmt: skip
+    if figures:
+        out += ["", "## Slices", ""]
+        out += [f"![{name}]({Path(p).name})" for name, p in figures.items()]
+    return "\n".join(out) + "\n"

@@ -1,0 +1,157 @@
+"""What a validation found: map verdict against physical verdict, boundaries, and V_L per robot.
+
+A cell is **safe** when its forced stop did not fail by the balance rule
+(``failed`` false: no fall, no tilted or slipping loaded foot, no ZMP on the
+support hull's edge for more than 0.05 s, at rest in time). A cell the swing
+could not make (the stop controller's landing-soon rule kept the original step)
+was not the forced stop: it is counted apart (``not_executed``) and judged by
+neither side.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections import defaultdict
+from typing import Any
+
+from hrpstop.robustness.wilson import Rate
+
+__all__ = ["DEFAULT_VLS", "boundary_table", "confusion", "summarize", "vl_table"]
+
+DEFAULT_VLS = (0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.10)  # [m] V_L candidates
+
+
+def _safe(line: dict[str, Any]) -> bool:
+    return not line["failed"]
+
+
+def confusion(lines: list[dict[str, Any]], verdict_key: str = "map_admissible") -> dict[str, Any]:
+    """Counts of (map admissible?, physically safe?) over the executed cells, with rates.
+
+    ``safe_if_admissible`` is P(safe | admissible) and ``failed_if_inadmissible`` is
+    P(failed | inadmissible), each with its 95 % Wilson interval.
+    """
+    ran = [ln for ln in lines if ln["executed"]]
+    n = {(a, s): 0 for a in (True, False) for s in (True, False)}
+    for ln in ran:
+        n[(bool(ln[verdict_key]), _safe(ln))] += 1
+    return {
+        "cells": len(lines),
+        "executed": len(ran),
+        "not_executed": len(lines) - len(ran),
+        "matrix": {
+            "admissible": {"safe": n[(True, True)], "failed": n[(True, False)]},
+            "inadmissible": {"safe": n[(False, True)], "failed": n[(False, False)]},
+        },
+        "false_safe": n[(True, False)],
+        "false_unsafe": n[(False, True)],
+        "safe_if_admissible": Rate(n[(True, True)], n[(True, True)] + n[(True, False)]).to_dict(),
+        "failed_if_inadmissible": Rate(
+            n[(False, False)], n[(False, False)] + n[(False, True)]
+        ).to_dict(),
+    }
+
+
+def _physical_edge(cells: list[dict[str, Any]], side: str) -> dict[str, Any]:
+    """The physical boundary on one side of one (t_c, T_s1) from its tested step lengths.
+
+    Walking from the cell deepest inside the map's interval outwards, the last
+    safe s1 before the first failure. ``censored`` means no tested cell failed
+    (the physical boundary lies beyond the last tested s1); ``None`` means the
+    innermost tested cell failed already.
+    """
+    ran = sorted((c for c in cells if c["executed"]), key=lambda c: c["s1"], reverse=side == "lo")
+    edge, censored = None, True
+    for c in ran:
+        if not _safe(c):
+            censored = False
+            break
+        edge = c["s1"]
+    return {"s1": edge, "censored": censored and edge is not None, "tested": len(ran)}
+
+
+def boundary_table(lines: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per (t_c, T_s1, side): the map's boundary, the physical one, and the disagreements."""
+    groups: dict[tuple, list[dict]] = defaultdict(list)
+    for ln in lines:
+        groups[(ln["tc"], ln["ts1"], ln["boundary"])].append(ln)
+    rows = []
+    for (tc, ts1, side), cells in sorted(groups.items()):
+        ref = cells[0]
+        phys = _physical_edge(cells, side)
+        ran = [c for c in cells if c["executed"]]
+        rows.append({
+            "tc": tc, "ts1": ts1, "side": side, "map_s1": ref[side],
+            "physical_s1": phys["s1"], "censored": phys["censored"], "tested": phys["tested"],
+            "not_executed": len(cells) - len(ran),
+            "false_safe": sum(1 for c in ran if c["map_admissible"] and not _safe(c)),
+            "false_unsafe": sum(1 for c in ran if not c["map_admissible"] and _safe(c)),
+        })  # fmt: skip
+    return rows
+
+
+def vl_table(lines: list[dict[str, Any]], verdicts: dict[float, list[bool]]) -> dict[str, Any]:
+    """False-safe and false-unsafe counts of the tested cells at each V_L.
+
+    Args:
+        lines: The validation's cell lines.
+        verdicts: Per V_L [m], the map's verdict on each line (built at that V_L).
+
+    ``largest_vl`` is the largest V_L whose map admits no failed cell, with every
+    smaller candidate admitting none either; ``bounded`` says whether a larger
+    candidate did admit one (else the tested cells do not bound V_L from above).
+    """
+    rows, largest, bounded = [], None, False
+    for vl in sorted(verdicts):
+        tagged = [dict(ln, _v=v) for ln, v in zip(lines, verdicts[vl], strict=True)]
+        c = confusion(tagged, verdict_key="_v")
+        rows.append({"vl": vl, "false_safe": c["false_safe"], "false_unsafe": c["false_unsafe"],
+                     "admissible": c["matrix"]["admissible"]["safe"]
+                     + c["matrix"]["admissible"]["failed"]})  # fmt: skip
+    for r in rows:
+        if r["false_safe"] == 0 and not bounded:
+            largest = r["vl"]
+        elif r["false_safe"] > 0:
+            bounded = True
+            break
+    return {"rows": rows, "largest_vl": largest, "bounded": bounded}
+
+
+def _reason_kind(text: str) -> str:
+    """A failure reason without its numbers (``ZMP at the support edge for # s``)."""
+    return "; ".join(sorted({re.sub(r"[-+]?\d+(\.\d+)?", "#", part.strip())
+                             for part in text.split(";")}))  # fmt: skip
+
+
+def summarize(
+    lines: list[dict[str, Any]], verdicts: dict[float, list[bool]] | None = None
+) -> dict[str, Any]:
+    """The validation's summary: confusion, per-t_c counts, the worst t_c, boundaries, V_L."""
+    out = confusion(lines)
+    table = boundary_table(lines)
+    per_tc: dict[float, dict[str, int]] = defaultdict(lambda: {"false_safe": 0, "false_unsafe": 0,
+                                                              "cells": 0})  # fmt: skip
+    for r in table:
+        d = per_tc[r["tc"]]
+        d["false_safe"] += r["false_safe"]
+        d["false_unsafe"] += r["false_unsafe"]
+        d["cells"] += r["tested"] + r["not_executed"]
+    worst = max(per_tc, key=lambda t: (per_tc[t]["false_safe"] + per_tc[t]["false_unsafe"],
+                                      per_tc[t]["false_safe"], -t), default=None)  # fmt: skip
+    failed = [ln for ln in lines if ln["executed"] and not _safe(ln)]
+    reasons: dict[str, int] = defaultdict(int)
+    for ln in failed:
+        reasons[_reason_kind(str(ln["failure_reason"]))] += 1
+    margins = [ln["min_support_margin"] for ln in lines if ln["executed"]]
+    margins = [m for m in margins if m is not None and math.isfinite(m)]
+    out.update(
+        per_tc=[{"tc": t, **per_tc[t]} for t in sorted(per_tc)],
+        worst_tc=worst,
+        boundaries=table,
+        failure_reasons=dict(sorted(reasons.items())),
+        min_support_margin=min(margins) if margins else None,
+    )
+    if verdicts:
+        out["vl"] = vl_table(lines, verdicts)
+    return out
