@@ -65,3 +65,15 @@ def test_unreachable_scheduler_is_a_clear_error_before_any_trial(tmp_path, monke
     ):
         run_montecarlo(CFG, tmp_path, scheduler=f"tcp://127.0.0.1:{port}", on_trial=seen.append)
     assert seen == [] and not (tmp_path / "trials.jsonl").exists()
+
+
+def test_map_validation_on_dask_gives_the_pool_lines(cluster, tmp_path):
+    from hrpstop.robustness.validation.config import ValidationConfig
+    from hrpstop.robustness.validation.run import run_validation
+
+    cfg = ValidationConfig(n_steps=4, step=1, tc_values=(0.4,), n_ts1=1, offsets=(0.0,))
+    on_dask = run_validation(cfg, tmp_path / "dask", scheduler=cluster.scheduler_address, vls=())
+    local = run_validation(cfg, tmp_path / "pool", workers=1, vls=())
+    assert on_dask["complete"] and on_dask["lines"] == local["lines"]
+    assert on_dask["summary"]["run"]["backend"] == "dask"
+    assert on_dask["summary"]["matrix"] == local["summary"]["matrix"]

@@ -27,7 +27,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         metavar="DIR",
         help="read the method comparison from this `hrpstop sweep --out` folder instead of "
-        "running the sweep (about 11 minutes on 2 cores)",
+        "running the sweep (the full sweep takes about an hour on 2 cores)",
+    )
+    r.add_argument(
+        "--validation-from",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="read the map validation from this `hrpstop map validate --out` folder "
+        "(repeatable, one per robot) instead of validating kairo's map",
     )
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.add_argument("--json", action="store_true", help="print a JSON summary")
@@ -49,6 +57,7 @@ def _run(args: argparse.Namespace) -> int:
         args.experiments_dir,
         progress=not args.no_progress,
         sweep_from=args.sweep_from,
+        validation_from=args.validation_from,
     )
     summary = {
         "report": str(report),

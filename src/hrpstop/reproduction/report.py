@@ -76,6 +76,10 @@ def _environment() -> str:
     return ", ".join(parts)
 
 
+# An experiment's Markdown tables in ``data/`` that its section of the report shows.
+_EXTRA_TABLES = {"paper_numbers": "maps_paper_table.md", "map_validation": "map_validation.md"}
+
+
 def render_report(results: Sequence[ExperimentResult], out: Path, command: str, quick: bool) -> str:
     """The markdown report of ``results`` (figure paths relative to ``out``)."""
     lines = [
@@ -117,8 +121,9 @@ def render_report(results: Sequence[ExperimentResult], out: Path, command: str, 
             lines += [f"![{Path(fig).stem}]({fig})", ""]
         if r.comparisons:
             lines += [*_numbers_table(r.comparisons), ""]
-        if r.name == "paper_numbers":
-            table = out / "data" / "maps_paper_table.md"
+        extra = _EXTRA_TABLES.get(r.name)
+        if extra is not None:
+            table = out / "data" / extra
             if table.is_file():
                 body = table.read_text().splitlines()
                 body = [("##" + ln) if ln.startswith("# ") else ln for ln in body]

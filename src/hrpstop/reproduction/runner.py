@@ -76,6 +76,11 @@ EXPERIMENTS: tuple[ExperimentSpec, ...] = (
         "map3d / map2d / online / finish-step over every command time of a cycle",
         mujoco=True,
     ),
+    ExperimentSpec(
+        "map_validation", "map_validation.py", "beyond the paper",
+        "does the criteria map predict physics? forced stops across its boundaries",
+        mujoco=True,
+    ),
 )  # fmt: skip
 
 
@@ -168,6 +173,7 @@ def run_experiments(
     progress: bool = True,
     command: str | None = None,
     sweep_from: str | os.PathLike[str] | None = None,
+    validation_from: Sequence[str | os.PathLike[str]] = (),
 ) -> tuple[list[ExperimentResult], Path]:
     """Run the experiments (all, or those named in ``only``) and write ``out/report.md``.
 
@@ -183,6 +189,8 @@ def run_experiments(
         command: The command line to print in the report (default: the CLI's).
         sweep_from: A folder written by ``hrpstop sweep`` for ``method_comparison`` to
             read instead of running the sweep.
+        validation_from: Folders written by ``hrpstop map validate`` (one per robot)
+            for ``map_validation`` to read instead of validating kairo's map.
 
     Returns:
         The results (in :data:`EXPERIMENTS` order) and the report's path.
@@ -207,6 +215,8 @@ def run_experiments(
         bar.set_postfix_str(spec.name)
         reads_sweep = sweep_from is not None and spec.name == "method_comparison"
         extra = ["--from", str(sweep_from)] if reads_sweep else []
+        if spec.name == "map_validation":
+            extra = [a for f in validation_from for a in ("--from", str(f))]
         results.append(run_one(spec, out_path, quick, folder, extra))
     bar.close()
     if command is None:
@@ -215,6 +225,7 @@ def run_experiments(
             command += " --only " + " ".join(only)
         if sweep_from:
             command += f" --sweep-from {sweep_from}"
+        command += "".join(f" --validation-from {f}" for f in validation_from)
     fresh = {r.name: r for r in results}
     earlier = {r.name: r for r in previous_results(out_path, exclude=fresh)} if only else {}
     shown = [fresh.get(s.name, earlier.get(s.name)) for s in EXPERIMENTS]

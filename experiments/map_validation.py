@@ -1,0 +1,142 @@
+"""Does the criteria map predict physics? The map's verdict against forced stops in MuJoCo.
+
+Not in the paper: the paper certifies a bound V_L on the cart-table ZMP error and
+shows stops that do not fall; it does not measure how well "admissible in the
+map" predicts "physically safe". For command times across single support and
+landing times across the y-admissible range this runs ``forced`` stops at step
+lengths straddling both boundaries of the map's admissible s1 interval, judges
+each by the balance failure rule, and reports the confusion matrix, false-safe
+and false-unsafe counts, the physical boundaries next to the map's, and the
+largest V_L without a false safe (``hrpstop map validate``).
+
+    python experiments/map_validation.py --out out/experiments [--quick]
+
+Without ``--from`` it validates kairo's map: every 40 ms of single support,
+3 landing times each, -40..+40 mm in 10 mm steps (``--quick``: 5 command times,
+2 landing times, 20 mm steps). ``--from DIR`` (repeatable, one per robot) reads
+folders written by ``hrpstop map validate --out DIR`` instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import time
+from pathlib import Path
+
+NAME = "map_validation"
+SCRIPT = "map_validation.py"
+FULL = {"tc_step": 0.04, "n_ts1": 3}  # the default run: 20 command times x 3 landing times
+VALIDATE_COMMAND = "hrpstop map validate --robot {robot} --tc-step 0.04 --ts1-per-tc 3 --out DIR"
+PAPER_VL = 0.05  # [m] the paper's V_L (HRP-2)
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    from hrpstop.reproduction.results import experiment_parser
+
+    p = experiment_parser(__doc__, "5 command times, 2 landing times, 20 mm steps (CI)")
+    p.add_argument(
+        "--from", dest="sources", action="append", default=None, metavar="DIR",
+        help="a finished `hrpstop map validate --out DIR` folder (repeatable)",
+    )  # fmt: skip
+    return p.parse_args(argv)
+
+
+def _run_kairo(folder: Path, quick: bool) -> None:
+    from hrpstop.robustness.validation.config import ValidationConfig
+    from hrpstop.robustness.validation.run import run_validation
+
+    cfg = (
+        ValidationConfig.quick(robot="kairo") if quick else ValidationConfig(robot="kairo", **FULL)
+    )
+    run_validation(cfg, folder, workers=2)
+
+
+def _load(folder: Path) -> tuple[dict, dict]:
+    from hrpstop.errors import ConfigError
+
+    path = folder / "validation.json"
+    if not path.is_file():
+        raise ConfigError(
+            f"no finished validation at {folder} (no validation.json); run "
+            f"`{VALIDATE_COMMAND.format(robot='NAME').replace('DIR', str(folder))}` "
+            "to the end first"
+        )
+    return json.loads(path.read_text()), json.loads((folder / "params.json").read_text())
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    from hrpstop.atomic import atomic_write_text
+    from hrpstop.reproduction.results import (
+        Comparison,
+        ExperimentResult,
+        data_dir,
+        figures_dir,
+        script_command,
+        write_result,
+    )
+    from hrpstop.robustness.validation.report import markdown
+
+    t0 = time.perf_counter()
+    command = script_command(SCRIPT, args.out, args.quick)
+    if args.sources:
+        folders = [Path(s) for s in args.sources]
+        command += "".join(f" --from {f}" for f in folders)
+    else:
+        folders = [data_dir(args.out) / NAME / "kairo"]
+        _run_kairo(folders[0], args.quick)
+    figures, comparisons, numbers, sections = [], [], {}, []
+    for folder in folders:
+        summary, head = _load(folder)
+        robot = summary["robot"]
+        shown = {}
+        for png in sorted(folder.glob("slice_tc*.png")):
+            dest = figures_dir(args.out) / f"{NAME}_{robot}_{png.name}"
+            shutil.copyfile(png, dest)
+            figures.append(f"figures/{dest.name}")
+            shown[png.stem] = f"figures/{dest.name}"
+        text = markdown(summary, head["params"], {})
+        body = [("##" + ln) if ln.startswith(("# ", "## ")) else ln for ln in text.splitlines()]
+        sections += [*body, "", f"Made by `{VALIDATE_COMMAND.format(robot=robot)}` "
+                     f"(here: {folder}); the slices are {', '.join(shown) or 'none'}.", ""]  # fmt: skip
+        vl = summary.get("vl") or {}
+        numbers[robot] = {k: summary[k] for k in ("cells", "executed", "not_executed",
+                          "false_safe", "false_unsafe", "matrix", "safe_if_admissible",
+                          "failed_if_inadmissible", "worst_tc", "failure_reasons",
+                          "min_support_margin", "vl_map")}  # fmt: skip
+        numbers[robot]["vl"] = vl
+        comparisons.append(Comparison(
+            f"false_safe_{robot}", f"{robot}: forced stops the map admits that fail in MuJoCo",
+            "", None, summary["false_safe"], None,
+            f"of {summary['matrix']['admissible']['safe'] + summary['false_safe']} admissible "
+            "tested cells; the paper does not measure this", "MuJoCo",
+        ))  # fmt: skip
+        if vl:
+            comparisons.append(Comparison(
+                f"vl_{robot}", f"{robot}: largest V_L with no false safe among the tested cells",
+                "m", PAPER_VL, vl.get("largest_vl"), 0.0,
+                "the paper's V_L is a design choice for HRP-2, not measured; ours is the "
+                "largest candidate whose map admits no tested cell that failed"
+                + ("" if vl.get("bounded") else " (not bounded from above by the cells)"),
+                "MuJoCo",
+            ))  # fmt: skip
+    atomic_write_text(data_dir(args.out) / f"{NAME}.md", "\n".join(sections) + "\n")
+    result = ExperimentResult(
+        name=NAME,
+        reproduces="beyond the paper",
+        title="does the criteria map predict physics? forced stops across its boundaries",
+        command=command,
+        quick=args.quick,
+        figures=figures,
+        comparisons=comparisons,
+        numbers=numbers,
+        seconds=time.perf_counter() - t0,
+    )
+    print(f"wrote {write_result(result, args.out)} ({result.status})")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
