@@ -33,6 +33,7 @@ def test_kairo_keeps_the_papers_vl_and_its_map_config():
     assert new == old
     assert config_key(new) == config_key(old)  # the same cache file: no kairo result changes
     assert map_config(spec.method_context()) == old  # what map3d / map2d / online build
+    assert new.vl_2d == 0.10  # the previous method's V_L: twice kairo's, the paper's 0.10 m
 
 
 def test_a_6cm_wide_sole_gets_vl_25mm_and_its_own_cache_file():
@@ -45,6 +46,18 @@ def test_a_6cm_wide_sole_gets_vl_25mm_and_its_own_cache_file():
     assert cfg.vl_x == cfg.vl_y == pytest.approx(0.025, abs=1e-12)
     assert config_key(cfg) != config_key(TrialSpec(robot=kairo).map_config())
     assert TrialSpec(robot=narrow).map_config(vl=0.04).vl_x == 0.04  # an explicit V_L wins
+
+
+def test_the_previous_methods_vl_keeps_the_papers_ratio_unless_a_base_gives_it():
+    kairo = get_robot("kairo")
+    narrow = dataclasses.replace(
+        kairo, name="narrow", sole=SoleGeometry(length=0.2172, width=0.06, ankle_to_heel=0.059)
+    )
+    spec = TrialSpec(robot=narrow)
+    assert spec.map_config().vl_2d == pytest.approx(0.05, abs=1e-12)  # 2 x 0.025 m
+    assert spec.map_config(vl=0.03).vl_2d == pytest.approx(0.06, abs=1e-12)
+    base = MapConfig(grid=COARSE, vl_2d=0.08)
+    assert spec.map_config(base=base).vl_2d == 0.08  # a given map config's own wins
 
 
 def test_a_06s_single_support_gets_a_map_ending_at_06s():

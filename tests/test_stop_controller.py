@@ -18,10 +18,66 @@ def walking():
     return session, spec, session.snapshot()
 
 
-def test_registry_lists_the_four_methods_and_explains_unknown_names():
-    assert list_methods()[:4] == ("map3d", "map2d", "online", "finish-step")
-    with pytest.raises(ConfigError, match=r"unknown stop method='nope'; valid: map3d, map2d"):
+def test_registry_lists_the_methods_in_order_and_explains_unknown_names():
+    assert list_methods()[:6] == (
+        "map3d", "map2d", "constant-timing", "online", "online-estimated", "finish-step"
+    )  # fmt: skip
+    with pytest.raises(
+        ConfigError, match=r"unknown stop method='nope'; valid: map3d, map2d, constant-timing"
+    ):
         get_method("nope", None)
+
+
+# The decisions of map2d before issue 15 (constant timing at the 3-D map's V_L = 0.05 m),
+# step 3 of kairo's 6-step walk: t_c [s] -> s1 [m] (T_s1 = 0.8 s throughout).
+OLD_MAP2D_S1 = {0.1: -0.162, 0.3: 0.029, 0.5: 0.121, 0.7: 0.166}
+
+
+@pytest.fixture(scope="module")
+def early():
+    spec = TrialSpec(robot="kairo", n_steps=6, method="map3d")
+    session = build_trial(spec).session
+    session.advance_to(command_time(spec.plan, session.dt, tc=0.0, step=3))
+    return session, spec, session.snapshot()
+
+
+def _choices(session, spec, snap, name):
+    """The method's (choice, grid row) at each t_c of OLD_MAP2D_S1 (nothing installed)."""
+    from hrpstop.maps.online import command_phase
+
+    session.restore(snap)
+    method = spec.stop_method(name)
+    c = session.controller
+    out = {}
+    for tc in OLD_MAP2D_S1:
+        session.advance_to(command_time(spec.plan, session.dt, tc=tc, step=3))
+        out[tc] = (method.choose(c, 3), method.map.tc_index(command_phase(c.generator, c.plan, 3)))
+    return method, out
+
+
+def test_constant_timing_reproduces_the_old_map2d(early):
+    session, spec, snap = early
+    method, choices = _choices(session, spec, snap, "constant-timing")
+    for tc, (choice, _) in choices.items():
+        assert choice.s1 == pytest.approx(OLD_MAP2D_S1[tc], abs=1e-9), tc
+        assert choice.ts1 == pytest.approx(0.8) and choice.rule == "constant_ts1"
+        assert choice.details["vl"] == method.map.config.vl_x == 0.05
+
+
+def test_map2d_is_fig4s_previous_method_at_its_own_vl(early):
+    from hrpstop.maps.decision import shortest_on_grid
+
+    session, spec, snap = early
+    method, choices = _choices(session, spec, snap, "map2d")
+    cmap = method.map
+    assert cmap.config.vl_2d == 0.10  # kairo's V_L 0.05 m, doubled as in the paper
+    for tc, (choice, i) in choices.items():
+        assert choice.details["vl"] == 0.10
+        assert choice.ts1 == pytest.approx(0.8)  # T_s1 stays the original landing
+        assert choice.s1 == shortest_on_grid(cmap.lo_2d[i], cmap.hi_2d[i], cmap.s1)
+        # Fig. 4's looser V_L admits a shorter step than constant timing at V_L = 0.05 m.
+        assert choice.s1 < OLD_MAP2D_S1[tc] - 0.03, tc
+    assert method.describe()["vl"] == 0.10
 
 
 def test_registry_is_open_for_one_more_method(walking):

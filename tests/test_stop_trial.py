@@ -56,12 +56,16 @@ def test_map3d_stop_in_single_support_does_not_fall_and_beats_finish_step(tc, fi
     assert out["com_travel_after_command"] < naive["com_travel_after_command"] - 0.02
 
 
-def test_previous_method_and_online_stop_too():
+def test_previous_method_constant_timing_and_online_stop_too():
     m2 = stop_row(0.4, step=3, method="map2d", n_steps=6)
+    ct = stop_row(0.4, step=3, method="constant-timing", n_steps=6)
     on = stop_row(0.4, step=3, method="online", n_steps=6)
-    assert not m2["fell"] and not on["fell"]
-    assert m2["ts1"] == pytest.approx(0.8)  # the previous method keeps the landing time
-    assert on["s1"] < m2["s1"]  # re-timing the landing allows a shorter step (Fig. 8)
+    assert not m2["fell"] and not ct["fell"] and not on["fell"]
+    # Both keep the landing time; the previous method (Fig. 4) at its V_L of 0.10 m.
+    assert m2["ts1"] == pytest.approx(0.8) and ct["ts1"] == pytest.approx(0.8)
+    assert m2["decision"]["vl"] == 0.10 and ct["decision"]["vl"] == 0.05
+    assert m2["s1"] < ct["s1"]  # the looser V_L admits a shorter step
+    assert on["s1"] < ct["s1"]  # at the same V_L, re-timing the landing does (Fig. 8)
 
 
 def test_stop_in_double_support_stops_in_place(finish):
@@ -87,7 +91,9 @@ def test_bad_command_time_is_a_clear_error():
         stop_row(1.5, step=3)
     with pytest.raises(ConfigError, match=r"tc=-0\.1"):
         stop_row(-0.1, step=3)
-    with pytest.raises(ConfigError, match=r"method='teleport'; valid: map3d, map2d, online"):
+    with pytest.raises(
+        ConfigError, match=r"method='teleport'; valid: map3d, map2d, constant-timing, online"
+    ):
         stop_row(0.2, method="teleport")
     with pytest.raises(PlanError, match=r"step=40; valid: 0\.\.5"):
         stop_row(0.2, step=40, n_steps=6)

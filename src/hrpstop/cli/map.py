@@ -28,7 +28,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--config",
         default=None,
         help="MapConfig TOML (or .json) file; with --robot, its grid resolution, s1 range, "
-        "vl_2d, ending and settling (the robot gives the rest)",
+        "vl_2d, ending and settling (the robot gives the rest; without --config, vl_2d is "
+        "2 x V_L, the paper's ratio)",
     )
     b.add_argument(
         "--vl",
@@ -78,7 +79,8 @@ def _config_from(args: argparse.Namespace):
             controller=WalkingConfig(preview=preview),
             ending=args.ending,
         )
-        return spec.map_config(vl=args.vl, base=cfg)
+        # Without --config the robot's V_L also sets the previous method's (vl_2d).
+        return spec.map_config(vl=args.vl, base=cfg if args.config else None)
     if ctrl:
         cfg = dataclasses.replace(cfg, controller=dataclasses.replace(cfg.controller, **ctrl))
     if args.vl is not None:

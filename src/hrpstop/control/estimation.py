@@ -12,9 +12,13 @@ rebuilds the floating-base configuration each tick:
   its estimated position, so at touchdown it is anchored where it landed.
 
 The CoM is Pinocchio's at that configuration; its velocity is a filtered finite
-difference. The estimate drifts as a real one does (a slipping foot moves its
-anchor with it only through the other foot); :attr:`KinematicInertialEstimator.error`
-holds the last difference to the truth when the caller hands it in, for reports.
+difference. The measured (F/T) ZMP of the same tick is kept with them
+(:attr:`KinematicInertialEstimator.zmp_in_world`): with the CoM it gives the
+cart-table acceleration, so the three are the estimated state the stop method
+``online-estimated`` starts its criteria from. The estimate drifts as a real one
+does (a slipping foot moves its anchor with it only through the other foot);
+:attr:`KinematicInertialEstimator.error` holds the last difference to the truth
+when the caller hands it in, for reports.
 """
 
 from __future__ import annotations
@@ -70,6 +74,7 @@ class KinematicInertialEstimator:
         self.anchor = np.array([self.data.oMf[f].translation for f in self._frames])  # (2, 3)
         self.com = pin.centerOfMass(model, self.data, self.q).copy()
         self.com_velocity = np.zeros(3)
+        self.zmp_in_world = np.full(2, np.nan)  # measured ZMP of the last update [m]; NaN: none
         self.error: np.ndarray | None = None  # estimate - truth (3,) [m], when given
         self.error_sq_sum = 0.0  # of the horizontal error [m²]
         self.error_count = 0
@@ -120,6 +125,7 @@ class KinematicInertialEstimator:
             else (self.alpha * raw + (1.0 - self.alpha) * self.com_velocity)
         )
         self.com = com
+        self.zmp_in_world = np.array(meas.zmp_in_world, dtype=float)[:2]
         self._started = True
         if truth is not None:
             self.error = com - np.asarray(truth, dtype=float)

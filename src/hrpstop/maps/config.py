@@ -25,6 +25,7 @@ from hrpstop.pattern.preview import PreviewParams
 
 __all__ = [
     "PAPER_VL",
+    "PREVIOUS_VL_RATIO",
     "GridSpec",
     "MapConfig",
     "config_from_dict",
@@ -34,6 +35,8 @@ __all__ = [
 
 _TICK_TOL = 1e-9  # [s] a duration counts as a whole number of ticks within this
 PAPER_VL = 0.05  # [m] the paper's permissible ZMP error V_L (HRP-2's sole)
+# [1] the previous method's V_L (Fig. 4: 0.10 m) over the 3-D map's (0.05 m) on HRP-2
+PREVIOUS_VL_RATIO = 2.0
 
 
 def ticks_of(name: str, duration: float, dt: float) -> int:
@@ -134,7 +137,7 @@ class MapConfig:
     grid: GridSpec = field(default_factory=GridSpec)
     vl_x: float = PAPER_VL  # [m] permissible ZMP error, travel direction (3-D map, Fig. 6)
     vl_y: float = PAPER_VL  # [m] permissible ZMP error, transverse direction (Fig. 7)
-    vl_2d: float = 0.10  # [m] permissible error of the previous method's 2-D map (Fig. 4)
+    vl_2d: float = PREVIOUS_VL_RATIO * PAPER_VL  # [m] the previous method's 2-D map (Fig. 4)
     ending: StopEnding = field(default_factory=StopEnding)  # what follows the modified step
     settle_time: float = 3.0  # [s] simulated after the stop reference reaches rest
     periodic_tol: float = 1e-6  # [m] liftoff state vs the previous cycle's, for "steady"
@@ -271,6 +274,7 @@ def gait_map_config(
     tc_max: float | None = None,
     ending: StopEnding | str | None = None,
     base: MapConfig | None = None,
+    vl_2d: float | None = None,
 ) -> MapConfig:
     """The map of a gait: ``base`` (default :class:`MapConfig`) for this controller and walk.
 
@@ -287,10 +291,18 @@ def gait_map_config(
         ending: The stop ending (None: ``base``'s).
         base: Grid ranges and steps, ``vl_2d``, settling and ``periodic_tol``;
             its controller, walk, V_L, ``tc_max`` and ``ts1_2d`` are replaced.
+        vl_2d: The previous method's V_L (the 2-D map of Fig. 4) [m]. None:
+            ``base``'s if a base is given, else :data:`PREVIOUS_VL_RATIO` x ``vl``.
+            The paper gives the previous method twice the 3-D map's V_L on
+            HRP-2 (0.10 m vs 0.05 m); keeping that ratio for a sole of another
+            size keeps the two methods' comparison the paper's. At the paper's
+            V_L it is the default 0.10 m, so a map of V_L 0.05 m (kairo's) is
+            unchanged by the rule.
 
     Raises:
         ConfigError: An invalid combination (e.g. ``tc_max`` after the single support).
     """
+    given = base
     base = MapConfig() if base is None else base
     grid = dataclasses.replace(
         base.grid,
@@ -304,6 +316,9 @@ def gait_map_config(
         grid=grid,
         vl_x=vl,
         vl_y=vl,
+        vl_2d=(PREVIOUS_VL_RATIO * vl if given is None else given.vl_2d)
+        if vl_2d is None
+        else vl_2d,
         ending=base.ending if ending is None else StopEnding.of(ending),
     )
 

@@ -5,7 +5,10 @@ the same exact criteria for whatever the robot is actually doing: the
 controller's state at the command tick and the actually planned support foot
 and step (another step length or width, a turn, a walk already modified). It
 reuses the response tables, so a call costs one small matrix product for the
-free response and a few vectorised passes over (candidates x horizon).
+free response and a few vectorised passes over (candidates x horizon). The
+state is the pattern generator's unless a :class:`~hrpstop.maps.cart_state.CartState`
+is given (e.g. one built from the robot's estimated CoM and measured ZMP, the
+method ``online-estimated``).
 
 :func:`decide_stop` is the one entry point a stop controller calls, with either
 a :class:`~hrpstop.maps.build.CriteriaMap` (``map3d``) or an
@@ -20,6 +23,7 @@ import numpy as np
 
 from hrpstop.errors import MapError, PlanError
 from hrpstop.maps.build import CriteriaMap
+from hrpstop.maps.cart_state import CartState
 from hrpstop.maps.config import MapConfig
 from hrpstop.maps.decision import AdmissibleSet, StopDecision, choose
 from hrpstop.maps.kernel import LeadResponses, lead_responses
@@ -136,15 +140,18 @@ class OnlineCriteria:
         plan: FootstepPlan,
         step_index: int,
         full: bool = False,
+        cart: CartState | None = None,
     ) -> AdmissibleSet:
         """Every candidate landing of the stop commanded now, with its exact criteria.
 
         Args:
-            generator: The pattern generator at the command tick (its state is read).
+            generator: The pattern generator at the command tick (its time, gains
+                and, without ``cart``, its state are read).
             plan: The plan it is following (whose step ``step_index`` is in single support).
             step_index: The step to modify.
             full: Also compute the x intervals where the y criterion fails (else NaN
                 there: such landings are not admissible anyway).
+            cart: Start the criteria from this state instead of the generator's.
 
         Returns:
             The admissible set; its x intervals are clipped to the s1 grid's span
@@ -160,7 +167,7 @@ class OnlineCriteria:
         geometry = StopGeometry.of(plan, step_index, cfg.ending)
         prep = self._prepared(geometry)
         support = plan.support_pose(step_index)
-        c = generator.controller
+        c = CartState.of_generator(generator) if cart is None else cart
         z = relative_state(c.state, c.prev_state, c.jerk, support.xy, support.yaw)
         a = self.table.free @ z  # (M + 1, 2) support-frame error with the support as reference
         r = prep.resp
@@ -235,6 +242,7 @@ def decide_stop(
     s1_request: float | None = None,
     ts1: float | None = None,
     t_f: float | None = math.nan,
+    cart: CartState | None = None,
 ) -> StopDecision:
     """The stop to take now (Fig. 11), from a precomputed map or from the online criteria.
 
@@ -248,8 +256,19 @@ def decide_stop(
         ts1: Force this landing time [s] (phase clock).
         t_f: Limit time [s]. Default: the map's t_f for a map; for the online
             criteria, None, i.e. whichever of max/min(T_s1) gives the shorter step.
+        cart: For the online criteria: the state to start from (default: the
+            generator's).
+
+    Raises:
+        MapError: Other controller parameters than the generator's, or a ``cart``
+            with a map (a map assumes the steady walk's state).
     """
     if isinstance(criteria, CriteriaMap):
+        if cart is not None:
+            raise MapError(
+                "a criteria map assumes the steady walk's state; a cart state is for "
+                "OnlineCriteria (the methods online and online-estimated)"
+            )
         if generator.gains.params != criteria.config.controller:
             raise MapError(
                 "the map was built for other controller parameters than the generator's: "
@@ -258,6 +277,6 @@ def decide_stop(
         adm = criteria.admissible_set(command_phase(generator, plan, step_index))
         limit = criteria.t_f if t_f is not None and math.isnan(t_f) else t_f
     else:
-        adm = criteria.admissible_set(generator, plan, step_index)
+        adm = criteria.admissible_set(generator, plan, step_index, cart=cart)
         limit = None if t_f is not None and math.isnan(t_f) else t_f
     return choose(adm, limit, s1_request=s1_request, ts1=ts1)

@@ -156,7 +156,10 @@ class TrialSpec:
         The preview parameters at the robot's z_c (:attr:`preview`), its gait
         (:attr:`walk`), V_L = ``robot.default_vl`` and the t_c grid up to
         ``robot.map_tc_max`` (the end of single support); the ending is
-        :attr:`ending` (None: ``base``'s, else ``close``).
+        :attr:`ending` (None: ``base``'s, else ``close``). The previous method's
+        V_L (``vl_2d``, the ``map2d`` method) is ``base``'s, or without a base
+        :data:`~hrpstop.maps.config.PREVIOUS_VL_RATIO` x V_L (0.10 m for a V_L of
+        0.05 m, as on HRP-2 and kairo).
 
         Args:
             vl: Permissible ZMP error V_L, x and y [m], instead of the robot's.

@@ -45,7 +45,12 @@ from hrpstop.stopping.methods import list_methods
 
 __all__ = ["ALL_METHODS", "COLUMNS", "SweepConfig", "command_grid", "run_sweep"]
 
-ALL_METHODS = ("map3d", "map2d", "online", "finish-step")
+#: ``--method all``: the paper's method, the previous one it compares against
+#: (``map2d``, Fig. 4, V_L = ``vl_2d``), the same timing at map3d's V_L, the online
+#: criteria on the generator's and on the estimated state, and the naive baseline.
+ALL_METHODS = (
+    "map3d", "map2d", "constant-timing", "online", "online-estimated", "finish-step"
+)  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,11 @@
-"""A sweep's summary (falls, travel, map3d against the others) and its files (JSON, CSV, plots)."""
+"""A sweep's summary (falls, travel, map3d against the others) and its files (JSON, CSV, plots).
+
+The summary compares ``map3d`` with the previous method (``map2d``, Fig. 4: the
+paper's comparison), with ``constant-timing`` (the same landing time at map3d's
+V_L) and with ``finish-step``; where ``online`` decides otherwise; and, with
+``online-estimated``, the map's steady-walk decision against the criteria on the
+estimated state at each command (:func:`decision_comparison`).
+"""
 
 from __future__ import annotations
 
@@ -17,7 +24,7 @@ from hrpstop.atomic import atomic_path, atomic_write_text
 if TYPE_CHECKING:
     from hrpstop.runs.sweep import SweepConfig
 
-__all__ = ["COLUMNS", "summarize", "write_outputs"]
+__all__ = ["COLUMNS", "decision_comparison", "summarize", "write_outputs"]
 
 #: The columns of a sweep row, taken from :meth:`hrpstop.runs.result.TrialResult.to_row`
 #: (plus the sweep's own ``t_cycle``, ``shared_with`` and ``trial_wall_s``).
@@ -63,7 +70,13 @@ def _by_method(rows: list[dict]) -> dict[str, dict[float, dict]]:
 
 
 def summarize(rows: list[dict], cfg: SweepConfig) -> dict[str, Any]:
-    """Failures, falls and travel per method; map3d against the others; where online differs."""
+    """Failures, falls and travel per method; map3d against the others; where online differs.
+
+    Keys: ``methods`` (per method), ``map3d_vs`` (travel against ``map2d``,
+    ``constant-timing``, ``finish-step``), ``online_differs_from_map3d`` and
+    ``map3d_vs_online_estimated`` (:func:`decision_comparison`), each when its
+    methods ran.
+    """
     by = _by_method(rows)
     per: dict[str, Any] = {}
     for m, table in by.items():
@@ -91,7 +104,7 @@ def summarize(rows: list[dict], cfg: SweepConfig) -> dict[str, Any]:
     if "map3d" in by:
         ref = by["map3d"]
         cmp: dict[str, Any] = {}
-        for other in ("map2d", "finish-step"):
+        for other in ("map2d", "constant-timing", "finish-step"):
             if other not in by:
                 continue
             shorter = equal = longer = 0
@@ -130,7 +143,74 @@ def summarize(rows: list[dict], cfg: SweepConfig) -> dict[str, Any]:
                          "travel_online": o["com_travel_after_command"]}
                     )  # fmt: skip
             out["online_differs_from_map3d"] = {"count": len(diff), "where": diff}
+        if "online-estimated" in by:
+            out["map3d_vs_online_estimated"] = decision_comparison(
+                ref, by["online-estimated"], "map3d", "online-estimated"
+            )
     return out
+
+
+def decision_comparison(
+    a_rows: dict[float, dict], b_rows: dict[float, dict], a: str, b: str
+) -> dict[str, Any]:
+    """Where two methods' stops differ in single support, and how each fared in the physics.
+
+    A command counts as differing when the steps installed, (s1 [m], T_s1 [s]),
+    differ (the method's choice after the landing-soon rule: what the physics
+    ran). At those commands: the failures (``failed``: the balance rule) and the
+    least measured-ZMP margin [m] of each method, and which method the physics
+    favours at each (not failed over failed, then the larger margin; ``tie``
+    within 0.1 mm).
+
+    Args:
+        a_rows: Rows of method ``a`` by ``t_cycle``.
+        b_rows: Rows of method ``b`` by ``t_cycle``.
+        a: Name of the first method.
+        b: Name of the second.
+    """
+    where = []
+    single = 0
+    for t, r in sorted(a_rows.items()):
+        o = b_rows.get(t)
+        if o is None or r["phase"] != "single":
+            continue
+        single += 1
+        if _same(r["s1"], o["s1"]) and _same(r["ts1"], o["ts1"]):
+            continue
+        where.append(
+            {"t_cycle": t, "step": r["step"], "tc": r["tc"],
+             a: {"s1": r["s1"], "ts1": r["ts1"], "rule": r["rule"], "failed": r["failed"],
+                 "min_support_margin": r["min_support_margin"]},
+             b: {"s1": o["s1"], "ts1": o["ts1"], "rule": o["rule"], "failed": o["failed"],
+                 "min_support_margin": o["min_support_margin"]},
+             "favours": _favoured(r, o, a, b)}
+        )  # fmt: skip
+    favours = {name: sum(w["favours"] == name for w in where) for name in (a, b, "tie")}
+    return {
+        "single_support_commands": single,
+        "decisions_differ": len(where),
+        "failures": {m: sum(bool(w[m]["failed"]) for w in where) for m in (a, b)},
+        "min_support_margin": {
+            m: _nanmin(w[m]["min_support_margin"] for w in where) for m in (a, b)
+        },
+        "mean_support_margin": {
+            m: _nanmean(w[m]["min_support_margin"] for w in where) for m in (a, b)
+        },
+        "favours": favours,
+        "where": where,
+    }
+
+
+def _favoured(r: dict, o: dict, a: str, b: str) -> str:
+    """Which of two rows the physics favours: not failed over failed, then the larger margin."""
+    if bool(r["failed"]) != bool(o["failed"]):
+        return b if r["failed"] else a
+    ma, mb = r["min_support_margin"], o["min_support_margin"]
+    if ma is None or mb is None or not (math.isfinite(ma) and math.isfinite(mb)):
+        return "tie"
+    if abs(ma - mb) <= 1e-4:
+        return "tie"
+    return a if ma > mb else b
 
 
 def _same(a: float | None, b: float | None) -> bool:
@@ -141,6 +221,11 @@ def _same(a: float | None, b: float | None) -> bool:
 def _nanmax(values: Any) -> float | None:
     arr = np.array([v for v in values if v is not None], dtype=float)
     return float(np.nanmax(arr)) if arr.size and np.any(np.isfinite(arr)) else None
+
+
+def _nanmean(values: Any) -> float | None:
+    arr = np.array([v for v in values if v is not None], dtype=float)
+    return float(np.nanmean(arr)) if arr.size and np.any(np.isfinite(arr)) else None
 
 
 def _nanmin(values: Any) -> float | None:

@@ -154,9 +154,15 @@ def _load_builtin() -> None:
 
 
 def list_methods() -> tuple[str, ...]:
-    """Registered method names, in a stable order (the paper's first)."""
+    """Registered method names, in a stable order.
+
+    The paper's (``map3d``) first, then the previous method it compares against
+    (``map2d``, Fig. 4 at V_L = ``vl_2d``), the same timing at map3d's V_L
+    (``constant-timing``), the online criteria (on the generator's state, then on
+    the estimated one) and the naive baseline; then the others by name.
+    """
     _load_builtin()
-    order = ("map3d", "map2d", "online", "finish-step")
+    order = ("map3d", "map2d", "constant-timing", "online", "online-estimated", "finish-step")
     known = [n for n in order if n in _REGISTRY]
     return tuple(known + sorted(n for n in _REGISTRY if n not in order))
 

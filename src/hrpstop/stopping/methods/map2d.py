@@ -1,58 +1,31 @@
-"""``map2d``: the previous method (constant timing): T_s1 stays the original landing.
+"""``map2d``: the paper's previous method (Fig. 4): the 2-D criteria map, T_s1 unchanged.
 
-s1 is the shortest step admissible by the x criterion with the landing time
-unchanged (T_s1 = the original single support), at the same permissible error
-V_L as ``map3d`` (the paper's Fig. 8 dashed line). The previous method has no y
-criterion; whether that T_s1 passes it is reported, not enforced.
+The previous study's map relates the step length to the command time only: the
+landing time stays the original one (T_s1 = the single support, the map's
+``grid.ts1_2d``) and s1 is the shortest step the x criterion admits there at the
+permissible error of Fig. 4, ``MapConfig.vl_2d`` (the map's ``lo_2d``/``hi_2d``).
+On HRP-2 that V_L is 0.10 m, twice the 3-D map's 0.05 m. For another robot the
+V_L comes from :meth:`hrpstop.runs.spec.TrialSpec.map_config`: twice the robot's
+V_L (:data:`hrpstop.maps.config.PREVIOUS_VL_RATIO`, the paper's ratio), so kairo
+(V_L 0.05 m) keeps 0.10 m and a 6 cm sole (V_L 0.025 m) gets 0.05 m; the choice
+keeps the two methods as far apart as the paper had them, where a fixed 0.10 m
+would exceed a small sole itself. The decision's ``details["vl"]`` is the V_L used.
+
+The same landing time at the 3-D map's V_L is ``constant-timing``
+(:mod:`hrpstop.stopping.methods.constant_timing`).
 """
 
 from __future__ import annotations
 
-import math
-from typing import Any
-
-from hrpstop.maps.decision import nearest_on_grid, shortest_on_grid
-from hrpstop.maps.online import command_phase
-from hrpstop.stopping.methods import (
-    StepChoice,
-    original_step,
-    register_method,
-)
-from hrpstop.stopping.methods.map3d import Map3dMethod
+from hrpstop.stopping.methods import register_method
+from hrpstop.stopping.methods._fixed_landing import FixedLandingMethod
 
 
 @register_method("map2d")
-class Map2dMethod(Map3dMethod):
-    """Constant landing time, shortest admissible step (the 2-D criteria map).
+class Map2dMethod(FixedLandingMethod):
+    """Constant landing time, shortest step of the 2-D criteria map at ``vl_2d`` (Fig. 4)."""
 
-    It loads the same criteria map as ``map3d`` (its constant-timing intervals).
-    """
-
-    def choose(
-        self, controller: Any, step_index: int, s1_request: float | None = None
-    ) -> StepChoice:
-        """Shortest admissible s1 at the original landing time."""
+    def interval(self, i_tc: int) -> tuple[float, float, float]:
+        """The 2-D map's admissible s1 at row ``i_tc`` and its V_L, ``vl_2d`` [m]."""
         cmap = self.map
-        tc = command_phase(controller.generator, controller.plan, step_index)
-        i = cmap.tc_index(tc)
-        lo, hi = float(cmap.lo_const[i]), float(cmap.hi_const[i])
-        _, ts1 = original_step(controller, step_index)
-        j = cmap.ts1_index(i, min(ts1, float(cmap.ts1_grid(i)[-1])))
-        details = {
-            "tc_grid": float(cmap.tc[i]),
-            "s1_interval": [lo, hi] if math.isfinite(lo) and math.isfinite(hi) else None,
-            "vl": cmap.config.vl_x,
-            "y_admissible": bool(cmap.y_mask[i, j]),
-        }
-        s1 = shortest_on_grid(lo, hi, cmap.s1)
-        if math.isnan(s1):
-            return StepChoice(float("nan"), ts1, "none", False, None, details)
-        nearest = None
-        if s1_request is not None:
-            nearest = nearest_on_grid(s1_request, lo, hi, cmap.s1)
-            s1 = nearest
-        return StepChoice(float(s1), ts1, "constant_ts1", True, nearest, details)
-
-    def describe(self) -> dict[str, Any]:
-        """The map file."""
-        return {"method": self.name, "map": self.map_path}
+        return float(cmap.lo_2d[i_tc]), float(cmap.hi_2d[i_tc]), float(cmap.config.vl_2d)

@@ -25,7 +25,11 @@ MIN_LEAD = 0.1  # [s] earliest landing after the command a decision may ask for 
 
 
 def decide_reachable(
-    criteria: Any, controller: Any, step_index: int, s1_request: float | None
+    criteria: Any,
+    controller: Any,
+    step_index: int,
+    s1_request: float | None,
+    cart: Any = None,
 ) -> StepChoice:
     """Fig. 11 on ``criteria`` (a map or online criteria), with a reachable landing time.
 
@@ -36,6 +40,9 @@ def decide_reachable(
     on its way there), and the one with the shortest admissible step is taken
     (rule ``shortest_reachable``). Whether the swing can make it within its joint
     limits is the stop controller's landing-soon check.
+
+    ``cart`` (a :class:`hrpstop.maps.cart_state.CartState`, online criteria only)
+    is the state the criteria start from instead of the generator's.
     """
     import math
 
@@ -43,14 +50,14 @@ def decide_reachable(
     from hrpstop.maps.online import command_phase, decide_stop
 
     gen, plan = controller.generator, controller.plan
-    d = decide_stop(criteria, gen, plan, step_index, s1_request)
+    d = decide_stop(criteria, gen, plan, step_index, s1_request, cart=cart)
     tc = command_phase(gen, plan, step_index)
     rule = d.rule
     if d.ts1 is not None and d.ts1 - tc < MIN_LEAD - 1e-9:
         if isinstance(criteria, CriteriaMap):
             adm = criteria.admissible_set(tc)
         else:
-            adm = criteria.admissible_set(gen, plan, step_index)
+            adm = criteria.admissible_set(gen, plan, step_index, cart=cart)
         step = plan.steps[step_index]
         t0 = step.landing_time - step.liftoff_time
         best, best_j = math.inf, None
@@ -62,7 +69,9 @@ def decide_reachable(
             if math.isfinite(s1) and s1 < best:
                 best, best_j = s1, int(j)
         if best_j is not None:
-            d = decide_stop(criteria, gen, plan, step_index, s1_request, ts1=float(adm.ts1[best_j]))
+            d = decide_stop(
+                criteria, gen, plan, step_index, s1_request, ts1=float(adm.ts1[best_j]), cart=cart
+            )
             rule = "shortest_reachable"
     details = d.to_dict()
     if d.s1 is None or d.ts1 is None:
