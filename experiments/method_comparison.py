@@ -3,10 +3,15 @@
 Runs the documented sweep, ``hrpstop sweep --method all --json --out DIR``
 (360 command times over one cycle: single and double support, each a MuJoCo
 trial from a snapshot of the walk at the command tick), and compares the
-methods (``map3d``: this paper; ``map2d``: the previous method, constant timing;
-``online``: the criteria from the live state; ``finish-step``: the naive
-baseline) on falls, step length after the command, CoM travel and the least
-measured-ZMP margin, against the command time.
+methods (``map3d``: this paper; ``map2d``: the previous method the paper compares
+against, Fig. 4's 2-D map with the landing time kept and its own V_L, 0.10 m on
+kairo; ``constant-timing``: the landing time kept at map3d's V_L, the paper's
+"constant step timing" curve; ``online``: the criteria from the generator's
+state; ``online-estimated``: from the estimated state; ``finish-step``: the
+naive baseline) on falls, step length after the command, CoM travel and the
+least measured-ZMP margin, against the command time; and where map3d's
+steady-walk decision and the criteria on the estimated state differ, which of
+the two the physics favours.
 
     python experiments/method_comparison.py --out out/experiments [--quick]
 
@@ -42,7 +47,6 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         help="use this sweep output folder instead of running the sweep",
     )
     return p.parse_args(argv)
-
 
 
 def sweep_command(out: Path, quick: bool) -> list[str]:
@@ -155,15 +159,107 @@ def plot(by: dict[str, list[dict]], path: Path, title: str) -> None:
         ax.grid(alpha=0.3)
         for edge in (0.8, 0.9, 1.7):
             ax.axvline(edge, color="0.6", lw=0.6, ls=":")
-    axes[1].legend(fontsize=8, ncol=4, loc="lower center")
+    axes[1].legend(fontsize=8, ncol=6, loc="lower center")
     fig.suptitle(title)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=90, format="png")
     plt.close(fig)
 
 
+# The methods with a fixed landing time map3d is compared with: name, what it is, and
+# whether map3d's step is expected never to be longer (Fig. 8 holds at the same V_L only;
+# Fig. 4's looser V_L admits shorter steps than map3d's).
+FIXED_TIMING = (
+    ("map2d", "the previous method (map2d, Fig. 4, V_L = vl_2d)", None),
+    ("constant-timing", "constant timing at map3d's V_L (constant-timing)", True),
+)
+
+
+def against_fixed_timing(by: dict, per: dict, other: str, label: str, expect) -> list:
+    """map3d against a fixed-landing-time method: step not longer, travel shorter, falls."""
+    from hrpstop.reproduction.results import Comparison
+
+    old = {r["t_cycle"]: r for r in by[other]}
+    pairs = [
+        (r, old[r["t_cycle"]])
+        for r in by["map3d"]
+        if r["phase"] == "single"
+        and r["t_cycle"] in old
+        and r["s1"] is not None
+        and old[r["t_cycle"]]["s1"] is not None
+    ]
+    not_longer = sum(a["s1"] <= b["s1"] + 1e-9 for a, b in pairs)
+    travel_shorter = sum(
+        a["com_travel_after_command"] < b["com_travel_after_command"] - 1e-3 for a, b in pairs
+    )
+    tag = other.replace("-", "_")
+    return [
+        Comparison(
+            f"map3d_step_not_longer_than_{tag}",
+            f"map3d's step is never longer than with {label}"
+            + (" (Fig. 8: the timing change enlarges the modification)" if expect else ""),
+            "",
+            expect,
+            not_longer == len(pairs),
+            note=f"{not_longer}/{len(pairs)} single-support commands",
+            source="MuJoCo",
+        ),
+        Comparison(
+            f"map3d_travel_shorter_than_{tag}",
+            f"single-support commands where map3d's CoM travel is shorter than with {label} "
+            "by > 1 mm",
+            "",
+            None,
+            f"{travel_shorter}/{len(pairs)}",
+            source="MuJoCo",
+        ),
+        Comparison(
+            f"{tag}_falls", f"falls with {label}", "", None, per[other]["falls"], source="MuJoCo"
+        ),
+    ]
+
+
+def against_estimate(by: dict) -> tuple[list, dict]:
+    """map3d's steady-walk decision vs the criteria on the estimated state, in the physics."""
+    from hrpstop.reproduction.results import Comparison
+    from hrpstop.runs.sweep_report import decision_comparison
+
+    rows = {m: {r["t_cycle"]: r for r in by[m]} for m in ("map3d", "online-estimated")}
+    block = decision_comparison(
+        rows["map3d"], rows["online-estimated"], "map3d", "online-estimated"
+    )
+    fails, margin, fav = block["failures"], block["min_support_margin"], block["favours"]
+
+    def mm(v):
+        return "—" if v is None else f"{1e3 * v:.1f}"
+
+    return [
+        Comparison(
+            "estimate_decisions_differ",
+            "single-support commands where map3d's step (steady walk) and online-estimated's "
+            "(criteria on the estimated state) differ",
+            "",
+            None,
+            f"{block['decisions_differ']}/{block['single_support_commands']}",
+            source="MuJoCo",
+        ),
+        Comparison(
+            "estimate_failures_where_differ",
+            "at those: failures map3d / online-estimated; least margin [mm] map3d / "
+            "online-estimated; the physics favours map3d / online-estimated / neither",
+            "",
+            None,
+            f"{fails['map3d']} / {fails['online-estimated']}; "
+            f"{mm(margin['map3d'])} / {mm(margin['online-estimated'])}; "
+            f"{fav['map3d']} / {fav['online-estimated']} / {fav['tie']}",
+            note="favours: not failed over failed, then the larger least margin (0.1 mm ties)",
+            source="MuJoCo",
+        ),
+    ], block
+
+
 def compare(rows: list[dict], args: argparse.Namespace, command: str, how: str, t0: float):
-    """Per-method falls, travel and margins; map3d against map2d; the figure."""
+    """Per-method falls, travel and margins; map3d against the fixed-timing methods; the figure."""
     import numpy as np
 
     from hrpstop.reproduction.results import (
@@ -211,50 +307,14 @@ def compare(rows: list[dict], args: argparse.Namespace, command: str, how: str, 
             "MuJoCo",
         ),
     ]
-    if "map2d" in by:
-        old = {r["t_cycle"]: r for r in by["map2d"]}
-        pairs = [
-            (r, old[r["t_cycle"]])
-            for r in by["map3d"]
-            if r["phase"] == "single"
-            and r["t_cycle"] in old
-            and r["s1"] is not None
-            and old[r["t_cycle"]]["s1"] is not None
-        ]
-        not_longer = sum(a["s1"] <= b["s1"] + 1e-9 for a, b in pairs)
-        travel_shorter = sum(
-            a["com_travel_after_command"] < b["com_travel_after_command"] - 1e-3 for a, b in pairs
-        )
-        comparisons += [
-            Comparison(
-                "map3d_step_not_longer",
-                "map3d's step is never longer than map2d's "
-                "(Fig. 8: the timing change enlarges the modification)",
-                "",
-                True,
-                not_longer == len(pairs),
-                note=f"{not_longer}/{len(pairs)} single-support commands",
-                source="MuJoCo",
-            ),
-            Comparison(
-                "map3d_travel_shorter",
-                "single-support commands where map3d's CoM "
-                "travel is shorter than map2d's by > 1 mm",
-                "",
-                None,
-                f"{travel_shorter}/{len(pairs)}",
-                source="MuJoCo",
-            ),
-            Comparison(
-                "map2d_falls",
-                "falls with the previous method (map2d)",
-                "",
-                None,
-                per["map2d"]["falls"],
-                source="MuJoCo",
-            ),
-        ]
-    for m in ("online", "finish-step"):
+    for other, label, expect in FIXED_TIMING:
+        if other in by:
+            comparisons += against_fixed_timing(by, per, other, label, expect)
+    estimate = None
+    if "online-estimated" in by:
+        more, estimate = against_estimate(by)
+        comparisons += more
+    for m in ("online", "online-estimated", "finish-step"):
         if m in per:
             comparisons.append(
                 Comparison(
@@ -303,13 +363,18 @@ def compare(rows: list[dict], args: argparse.Namespace, command: str, how: str, 
     return ExperimentResult(
         name=NAME,
         reproduces="methods (sweep)",
-        title="map3d / map2d / online / finish-step over the command times of a cycle "
-        f"({how})",
+        title="map3d / map2d / constant-timing / online / online-estimated / finish-step over "
+        f"the command times of a cycle ({how})",
         command=command,
         quick=args.quick,
         figures=[f"figures/{png.name}"],
         comparisons=comparisons,
-        numbers={"methods": per, "command_times": n_times, "sweep": how},
+        numbers={
+            "methods": per,
+            "command_times": n_times,
+            "sweep": how,
+            "map3d_vs_online_estimated": estimate,
+        },
         seconds=time.perf_counter() - t0,
     )
 

@@ -68,6 +68,16 @@ def test_previous_method_constant_timing_and_online_stop_too():
     assert on["s1"] < ct["s1"]  # at the same V_L, re-timing the landing does (Fig. 8)
 
 
+def test_online_estimated_stops_from_the_estimated_state():
+    out = stop_row(0.4, step=3, method="online-estimated", n_steps=6)
+    assert not out["fell"], out["fall_reason"]
+    est = out["decision"]["estimate"]
+    assert est["zmp_measured"]  # single support: the support foot's F/T gives the ZMP
+    # The estimate is near the generator's state, but not equal to it.
+    assert 0.0 < max(abs(e) for e in est["com_error"]) < 0.02
+    assert out["rule"] in ("min_ts1", "shortest_reachable")
+
+
 def test_stop_in_double_support_stops_in_place(finish):
     out = finish(0.85)
     assert out["phase"] == "double" and out["s1"] is None and out["ts1"] is None

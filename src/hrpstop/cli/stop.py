@@ -34,7 +34,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     when.add_argument(
         "--range-threshold", type=float, default=0.8, help="range that triggers the stop [m]"
     )
-    p.add_argument("--method", default="map3d", help="stop method (hrpstop stop --list-methods)")
+    p.add_argument(
+        "--method",
+        default="map3d",
+        help="stop method (hrpstop stop --list-methods): map3d (the paper's), map2d (its "
+        "previous method, Fig. 4), constant-timing, online, online-estimated, finish-step, ...",
+    )
     p.add_argument("--list-methods", action="store_true", help="print the method names and exit")
     p.add_argument("--s1", type=float, default=None, help="requested foothold s1 [m]")
     p.add_argument("--map", default=None, help="criteria map file (default: built and cached)")

@@ -34,8 +34,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--method",
         action="append",
         default=None,
-        help="stop method, repeatable, or 'all' (gait-cycle sweep: map3d, map2d, online, "
-        "finish-step; Monte Carlo: every registered method); default all",
+        help="stop method, repeatable, or 'all' (gait-cycle sweep: map3d, map2d (the paper's "
+        "previous method, Fig. 4, V_L 0.10 m on kairo), constant-timing (T_s1 kept at map3d's "
+        "V_L), online, online-estimated (criteria on the estimated state), finish-step; Monte "
+        "Carlo: every registered method); default all",
     )
     p.add_argument("--robot", default=None, help="robot name (default: the default robot)")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")

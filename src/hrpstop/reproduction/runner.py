@@ -68,12 +68,14 @@ EXPERIMENTS: tuple[ExperimentSpec, ...] = (
     ),
     ExperimentSpec(
         "sec4_tc05", "sec4_tc05.py", "Sec. IV (Fig. 14)",
-        "t_c = 0.5 s, 3rd step: map choice vs constant timing, in MuJoCo too",
+        "t_c = 0.5 s, 3rd step: map choice vs constant timing and the previous method "
+        "(map2d, Fig. 4), in MuJoCo too",
         mujoco=True,
     ),
     ExperimentSpec(
         "method_comparison", "method_comparison.py", "methods (sweep)",
-        "map3d / map2d / online / finish-step over every command time of a cycle",
+        "every method over every command time of a cycle: map3d vs the previous method "
+        "(map2d, Fig. 4, V_L 0.10 m) and constant-timing; map vs estimated state",
         mujoco=True,
     ),
 )  # fmt: skip

@@ -28,6 +28,9 @@ __all__ = [
 ]
 
 FORMAT = "hrpstop-montecarlo/1"
+# map2d is the paper's previous method (Fig. 4, V_L = vl_2d) since issue 15; before, it
+# was what is now constant-timing. Neither constant-timing nor online-estimated is a
+# default: each would add a stop trial to every Monte Carlo draw.
 DEFAULT_METHODS = ("map3d", "map2d", "finish-step", "capture-point")
 PARAMS_FILE = "params.json"
 TRIALS_FILE = "trials.jsonl"

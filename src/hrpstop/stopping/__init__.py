@@ -1,7 +1,8 @@
 """The emergent stop in MuJoCo (paper Sec. III, Fig. 11).
 
 Modules: :mod:`~hrpstop.stopping.methods` (stop methods by name: ``map3d``,
-``map2d``, ``online``, ``finish-step``), :mod:`~hrpstop.stopping.controller`
+``map2d`` (the paper's previous method, Fig. 4), ``constant-timing``, ``online``,
+``online-estimated``, ``finish-step``, ...), :mod:`~hrpstop.stopping.controller`
 (the stop controller: single/double support, landing soon, repeated commands),
 :mod:`~hrpstop.stopping.mapcache` (criteria maps cached on disk),
 :mod:`~hrpstop.stopping.injector` (when the command comes),

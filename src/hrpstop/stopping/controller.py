@@ -48,7 +48,8 @@ class StopOutcome:
         time: Command tick [s] (plan clock).
         changed: Whether the plan was modified (False for repeated commands).
         rule: How the stop was chosen: the method's rule (``max_ts1``, ``min_ts1``,
-            ``constant_ts1``, ``finish_step``, ``fallback``), ``landing_soon``,
+            ``constant_ts1`` (map2d, constant-timing), ``finish_step``, ``fallback``),
+            ``landing_soon``,
             ``stop_in_place``, ``none_admissible``, ``repeated`` or ``already_ending``.
         phase: Gait phase at the command (``single``, ``double``, ``transfer``, ``rest``).
         step_index: The step whose phase clock ran (None outside steps).

@@ -1,8 +1,10 @@
 """``online``: the Fig. 11 choice on criteria computed from the actual state.
 
 The same exact criteria as the map, evaluated at the command tick for the
-controller's state and the plan actually followed (no steady-walk assumption,
-exact command phase). t_f is not a fixed number here: of max(T_s1) and
+pattern generator's cart state and the plan actually followed (no steady-walk
+assumption, exact command phase). ``online-estimated``
+(:mod:`hrpstop.stopping.methods.online_estimated`) takes the robot's estimated
+state instead of the generator's. t_f is not a fixed number here: of max(T_s1) and
 min(T_s1) the one with the shorter admissible step is taken.
 """
 
