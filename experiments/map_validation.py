@@ -99,8 +99,8 @@ def main(argv: list[str] | None = None) -> int:
             shown[png.stem] = f"figures/{dest.name}"
         text = markdown(summary, head["params"], {})
         body = [("##" + ln) if ln.startswith(("# ", "## ")) else ln for ln in text.splitlines()]
-        sections += [*body, "", f"Made by `{VALIDATE_COMMAND.format(robot=robot)}` "
-                     f"(here: {folder}); the slices are {', '.join(shown) or 'none'}.", ""]  # fmt: skip
+        made = f"Made by `{VALIDATE_COMMAND.format(robot=robot)}` (here: {folder})"
+        sections += [*body, "", f"{made}; slices: {', '.join(shown) or 'none'}.", ""]
         vl = summary.get("vl") or {}
         numbers[robot] = {k: summary[k] for k in ("cells", "executed", "not_executed",
                           "false_safe", "false_unsafe", "matrix", "safe_if_admissible",

@@ -37,7 +37,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--method",
         default=None,
-        help="stop method (hrpstop stop --list-methods; default map3d, or forced with --ts1)",
+        help="stop method (hrpstop stop --list-methods): map3d (the paper's, the default), "
+        "map2d (its previous method, Fig. 4), constant-timing, online, online-estimated, "
+        "finish-step, forced (the default with --ts1), ...",
     )
     p.add_argument("--list-methods", action="store_true", help="print the method names and exit")
     p.add_argument(
