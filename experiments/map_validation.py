@@ -11,9 +11,10 @@ largest V_L without a false safe (``hrpstop map validate``).
 
     python experiments/map_validation.py --out out/experiments [--quick]
 
-Without ``--from`` it validates kairo's map: every 40 ms of single support,
-3 landing times each, -40..+40 mm in 10 mm steps (``--quick``: 5 command times,
-2 landing times, 20 mm steps). ``--from DIR`` (repeatable, one per robot) reads
+Without ``--from`` it validates kairo's map as ``hrpstop map validate`` does by
+default: every 20 ms of single support, 6 landing times each, -40..+40 mm in
+10 mm steps (about 40 minutes on 2 cores; ``--quick``: 5 command times, 2
+landing times, 20 mm steps). ``--from DIR`` (repeatable, one per robot) reads
 folders written by ``hrpstop map validate --out DIR`` instead.
 """
 
@@ -27,8 +28,7 @@ from pathlib import Path
 
 NAME = "map_validation"
 SCRIPT = "map_validation.py"
-FULL = {"tc_step": 0.04, "n_ts1": 3}  # the default run: 20 command times x 3 landing times
-VALIDATE_COMMAND = "hrpstop map validate --robot {robot} --tc-step 0.04 --ts1-per-tc 3 --out DIR"
+VALIDATE_COMMAND = "hrpstop map validate --robot {robot} --out DIR"
 PAPER_VL = 0.05  # [m] the paper's V_L (HRP-2)
 
 
@@ -47,9 +47,7 @@ def _run_kairo(folder: Path, quick: bool) -> None:
     from hrpstop.robustness.validation.config import ValidationConfig
     from hrpstop.robustness.validation.run import run_validation
 
-    cfg = (
-        ValidationConfig.quick(robot="kairo") if quick else ValidationConfig(robot="kairo", **FULL)
-    )
+    cfg = ValidationConfig.quick(robot="kairo") if quick else ValidationConfig(robot="kairo")
     run_validation(cfg, folder, workers=2)
 
 
@@ -64,6 +62,24 @@ def _load(folder: Path) -> tuple[dict, dict]:
             "to the end first"
         )
     return json.loads(path.read_text()), json.loads((folder / "params.json").read_text())
+
+
+def validate_command(params: dict, folder: Path) -> str:
+    """The ``hrpstop map validate`` command that wrote ``folder`` (from its parameters)."""
+    from hrpstop.robustness.validation import config as vc
+
+    tc, cmd = params["tc"], f"hrpstop map validate --robot {params['robot']}"
+    quick = len(tc) == vc.QUICK_TC and params["n_ts1"] == vc.QUICK_TS1
+    if quick and tuple(params["offsets"]) == vc.QUICK_OFFSETS:
+        return f"{cmd} --quick --out {folder}"
+    step = round(tc[1] - tc[0], 6) if len(tc) > 1 else None
+    if step is not None and step != vc.FULL_TC_STEP:
+        cmd += f" --tc-step {step:g}"
+    if params["n_ts1"] != 6:
+        cmd += f" --ts1-per-tc {params['n_ts1']}"
+    if tuple(params["offsets"]) != vc.FULL_OFFSETS:
+        cmd += " --offsets " + ",".join(f"{o:g}" for o in params["offsets"])
+    return f"{cmd} --out {folder}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -99,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
             shown[png.stem] = f"figures/{dest.name}"
         text = markdown(summary, head["params"], {})
         body = [("##" + ln) if ln.startswith(("# ", "## ")) else ln for ln in text.splitlines()]
-        made = f"Made by `{VALIDATE_COMMAND.format(robot=robot)}` (here: {folder})"
+        made = f"Made by `{validate_command(head['params'], folder)}`"
         sections += [*body, "", f"{made}; slices: {', '.join(shown) or 'none'}.", ""]
         vl = summary.get("vl") or {}
         numbers[robot] = {k: summary[k] for k in ("cells", "executed", "not_executed",
@@ -114,12 +130,18 @@ def main(argv: list[str] | None = None) -> int:
             "tested cells; the paper does not measure this", "MuJoCo",
         ))  # fmt: skip
         if vl:
+            low = min(r["vl"] for r in vl["rows"])
+            if vl.get("largest_vl") is None:
+                why = (f"no candidate from {low:g} m up admits only safe cells: the failed "
+                       "cells it admits at small V_L are whole-body balance failures the "
+                       "cart-table bound does not see")  # fmt: skip
+            else:
+                why = ("the largest candidate whose map admits no tested cell that failed"
+                       + ("" if vl.get("bounded") else " (not bounded from above)"))  # fmt: skip
             comparisons.append(Comparison(
                 f"vl_{robot}", f"{robot}: largest V_L with no false safe among the tested cells",
                 "m", PAPER_VL, vl.get("largest_vl"), 0.0,
-                "the paper's V_L is a design choice for HRP-2, not measured; ours is the "
-                "largest candidate whose map admits no tested cell that failed"
-                + ("" if vl.get("bounded") else " (not bounded from above by the cells)"),
+                f"the paper's V_L is a design choice for HRP-2, not measured; ours: {why}",
                 "MuJoCo",
             ))  # fmt: skip
     atomic_write_text(data_dir(args.out) / f"{NAME}.md", "\n".join(sections) + "\n")

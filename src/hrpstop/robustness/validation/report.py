@@ -41,6 +41,10 @@ def markdown(summary: dict[str, Any], params: dict[str, Any], figures: dict[str,
         "",
         f"- P(safe | admissible) = {_rate(summary['safe_if_admissible'])} (95 % Wilson)",
         f"- P(failed | inadmissible) = {_rate(summary['failed_if_inadmissible'])}",
+        f"- by boundary: backward (lo) false safe {summary['by_side']['lo']['false_safe']}, "
+        f"false unsafe {summary['by_side']['lo']['false_unsafe']}; forward (hi) false safe "
+        f"{summary['by_side']['hi']['false_safe']}, false unsafe "
+        f"{summary['by_side']['hi']['false_unsafe']}",
         f"- failure reasons: {summary['failure_reasons'] or 'none'}",
         f"- worst command time (most disagreements): t_c = {summary['worst_tc']} s",
         "",

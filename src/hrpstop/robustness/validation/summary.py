@@ -19,7 +19,7 @@ from hrpstop.robustness.wilson import Rate
 
 __all__ = ["DEFAULT_VLS", "boundary_table", "confusion", "summarize", "vl_table"]
 
-DEFAULT_VLS = (0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08, 0.10)  # [m] V_L candidates
+DEFAULT_VLS = tuple(round(0.02 + 0.005 * k, 3) for k in range(17))  # [m] 0.02 .. 0.10
 
 
 def _safe(line: dict[str, Any]) -> bool:
@@ -145,7 +145,13 @@ def summarize(
         reasons[_reason_kind(str(ln["failure_reason"]))] += 1
     margins = [ln["min_support_margin"] for ln in lines if ln["executed"]]
     margins = [m for m in margins if m is not None and math.isfinite(m)]
+    kinds = ("false_safe", "false_unsafe")
+    by_side = {
+        side: {k: sum(r[k] for r in table if r["side"] == side) for k in kinds}
+        for side in ("lo", "hi")
+    }
     out.update(
+        by_side=by_side,
         per_tc=[{"tc": t, **per_tc[t]} for t in sorted(per_tc)],
         worst_tc=worst,
         boundaries=table,
