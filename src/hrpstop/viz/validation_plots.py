@@ -45,6 +45,9 @@ def plot_slice(lines: list[dict[str, Any]], cmap: Any, tc: float, path: Path) ->
                     label=f"map admissible ($V_L$={cmap.config.vl_x:g} m)")  # fmt: skip
     ax.plot(adm.ts1, lo, "k-", lw=1.0)
     ax.plot(adm.ts1, hi, "k--", lw=1.0)
+    for edge in (cmap.s1[0], cmap.s1[-1]):  # the region is cut there, not by a criterion
+        ax.axhline(float(edge), color="0.5", lw=0.8, ls=":")
+    ax.plot([], [], color="0.5", lw=0.8, ls=":", label="end of the map's s1 grid")
     here = [ln for ln in lines if abs(ln["tc"] - tc) < 1e-9]
     kinds = (
         ("safe", "o", "tab:blue", lambda ln: ln["executed"] and not ln["failed"]),
