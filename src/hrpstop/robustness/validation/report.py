@@ -18,6 +18,22 @@ def _mm(v: float | None) -> str:
     return "-" if v is None else f"{1000 * v:+.0f}"
 
 
+def _vl(v: dict[str, Any]) -> str:
+    low = min(r["vl"] for r in v["rows"])
+    if v["largest_vl"] is None:
+        return f"**none** (already at {low:g} m a failed cell is admissible)"
+    if not v["bounded"]:
+        return f"**≥ {v['largest_vl']:g} m** (no candidate admits a failed cell)"
+    return f"**{v['largest_vl']:g} m**"
+
+
+def _side(d: dict[str, int]) -> str:
+    return (
+        f"{d['false_safe']} of {d['inside']} tested cells inside it failed (false safe), "
+        f"{d['false_unsafe']} of {d['outside']} outside it were safe (false unsafe)"
+    )
+
+
 def markdown(summary: dict[str, Any], params: dict[str, Any], figures: dict[str, str]) -> str:
     """The summary as Markdown: confusion matrix, rates, per-t_c counts, boundaries, V_L."""
     m = summary["matrix"]
@@ -41,10 +57,8 @@ def markdown(summary: dict[str, Any], params: dict[str, Any], figures: dict[str,
         "",
         f"- P(safe | admissible) = {_rate(summary['safe_if_admissible'])} (95 % Wilson)",
         f"- P(failed | inadmissible) = {_rate(summary['failed_if_inadmissible'])}",
-        f"- by boundary: backward (lo) false safe {summary['by_side']['lo']['false_safe']}, "
-        f"false unsafe {summary['by_side']['lo']['false_unsafe']}; forward (hi) false safe "
-        f"{summary['by_side']['hi']['false_safe']}, false unsafe "
-        f"{summary['by_side']['hi']['false_unsafe']}",
+        f"- backward (lo) boundary: {_side(summary['by_side']['lo'])}",
+        f"- forward (hi) boundary: {_side(summary['by_side']['hi'])}",
         f"- failure reasons: {summary['failure_reasons'] or 'none'}",
         f"- worst command time (most disagreements): t_c = {summary['worst_tc']} s",
         "",
@@ -83,9 +97,9 @@ def markdown(summary: dict[str, Any], params: dict[str, Any], figures: dict[str,
         for r in v["rows"]:
             out.append(f"| {r['vl']:g} | {r['admissible']} | {r['false_safe']} | "
                        f"{r['false_unsafe']} |")  # fmt: skip
-        bound = "" if v["bounded"] else " (no candidate admitted a failed cell: not bounded)"
-        out += ["", f"Largest V_L with no false safe among the tested cells: "
-                f"**{v['largest_vl']}**{bound}."]  # fmt: skip
+        out += ["", f"Largest V_L with no false safe among the tested cells: {_vl(v)}; "
+                f"with the cells at the backward boundary only: {_vl(v['lo'])}; at the "
+                f"forward boundary only: {_vl(v['hi'])}."]  # fmt: skip
     if figures:
         out += ["", "## Slices", ""]
         out += [f"![{name}]({Path(p).name})" for name, p in figures.items()]

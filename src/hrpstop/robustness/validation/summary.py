@@ -118,6 +118,17 @@ def vl_table(lines: list[dict[str, Any]], verdicts: dict[float, list[bool]]) -> 
     return {"rows": rows, "largest_vl": largest, "bounded": bounded}
 
 
+def _side_counts(lines: list[dict], table: list[dict], side: str) -> dict[str, int]:
+    """False safe / unsafe at one boundary side, with its executed cells inside and outside."""
+    ran = [ln for ln in lines if ln["executed"] and ln["boundary"] == side]
+    return {
+        "false_safe": sum(r["false_safe"] for r in table if r["side"] == side),
+        "false_unsafe": sum(r["false_unsafe"] for r in table if r["side"] == side),
+        "inside": sum(1 for ln in ran if ln["map_admissible"]),
+        "outside": sum(1 for ln in ran if not ln["map_admissible"]),
+    }
+
+
 def _reason_kind(text: str) -> str:
     """A failure reason without its numbers (``ZMP at the support edge for # s``)."""
     return "; ".join(sorted({re.sub(r"[-+]?\d+(\.\d+)?", "#", part.strip())
@@ -145,11 +156,7 @@ def summarize(
         reasons[_reason_kind(str(ln["failure_reason"]))] += 1
     margins = [ln["min_support_margin"] for ln in lines if ln["executed"]]
     margins = [m for m in margins if m is not None and math.isfinite(m)]
-    kinds = ("false_safe", "false_unsafe")
-    by_side = {
-        side: {k: sum(r[k] for r in table if r["side"] == side) for k in kinds}
-        for side in ("lo", "hi")
-    }
+    by_side = {side: _side_counts(lines, table, side) for side in ("lo", "hi")}
     out.update(
         by_side=by_side,
         per_tc=[{"tc": t, **per_tc[t]} for t in sorted(per_tc)],
@@ -160,4 +167,9 @@ def summarize(
     )
     if verdicts:
         out["vl"] = vl_table(lines, verdicts)
+        for side in ("lo", "hi"):  # the same, with the cells of one boundary only
+            keep = [k for k, ln in enumerate(lines) if ln["boundary"] == side]
+            out["vl"][side] = vl_table(
+                [lines[k] for k in keep], {v: [d[k] for k in keep] for v, d in verdicts.items()}
+            )
     return out
