@@ -138,6 +138,7 @@ def test_bad_validation_input_is_refused_before_any_trial(tmp_path, capsys):
         ValidationConfig(tc_step=0.013)
     with pytest.raises(ConfigError, match="n_ts1"):
         ValidationConfig(n_ts1=0)
-    assert main(["map", "validate", "--out", str(tmp_path), "--offsets", "a,b"]) == 2
-    assert "comma-separated numbers" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_info:
+        main(["map", "validate", "--out", str(tmp_path), "--offsets", "a,b"])
+    assert exit_info.value.code == 2 and "comma-separated numbers" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())

@@ -6,14 +6,15 @@ import argparse
 
 
 def _floats(text: str) -> tuple[float, ...]:
-    from hrpstop.errors import ConfigError
-
+    """Comma-separated numbers (an argparse type: a bad value is a usage error, exit 2)."""
     try:
         values = tuple(float(v) for v in text.split(",") if v.strip())
     except ValueError:
-        raise ConfigError(f"{text!r}: give comma-separated numbers, e.g. 0.03,0.05,0.07") from None
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: give comma-separated numbers, e.g. 0.03,0.05,0.07"
+        ) from None
     if not values:
-        raise ConfigError(f"{text!r}: give at least one number")
+        raise argparse.ArgumentTypeError(f"{text!r}: give at least one number")
     return values
 
 
