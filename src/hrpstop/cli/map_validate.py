@@ -55,6 +55,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="V_L candidates [m] to re-judge the cells with (default 0.02..0.10 for the "
         "robot's own map, none for --method-map)",
     )  # fmt: skip
+    v.add_argument(
+        "--angular-momentum-task",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="control (or leave free) the centroidal angular momentum L in the whole-body IK "
+        "of every trial (default: the robot's)",
+    )
     v.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     v.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a Dask scheduler")
     v.add_argument("--max-groups", type=int, default=None, help="run at most N groups now")
@@ -64,11 +71,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hrpstop.cli._common import emit_json
+    from hrpstop.cli._common import emit_json, ik_gains_from
+    from hrpstop.control.walking_config import WalkingConfig
     from hrpstop.robustness.validation.config import ValidationConfig
     from hrpstop.robustness.validation.run import run_validation
 
-    kw = dict(robot=args.robot, map_path=args.method_map, vl=args.vl)
+    controller = WalkingConfig(ik_gains=ik_gains_from(args))
+    kw = dict(robot=args.robot, map_path=args.method_map, vl=args.vl, controller=controller)
     if args.quick:
         cfg = ValidationConfig.quick(**kw)
     else:
