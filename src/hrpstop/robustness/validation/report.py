@@ -69,6 +69,15 @@ def markdown(summary: dict[str, Any], params: dict[str, Any], figures: dict[str,
     ]
     for r in summary["per_tc"]:
         out.append(f"| {r['tc']:.3f} | {r['cells']} | {r['false_safe']} | {r['false_unsafe']} |")
+    prof = summary.get("profile")
+    if prof:
+        out += ["", "## Where the physics fails (executed cells, whatever the map said)", ""]
+        for title, rows, unit in (("step length s1", prof["by_s1"], "m"),
+                                  ("landing lead T_s1 − t_c", prof["by_lead"], "s")):  # fmt: skip
+            out += [f"| {title} [{unit}] | cells | failed |", "|---|---:|---:|"]
+            out += [f"| {r['from']:+.2f} … {r['to']:+.2f} | {r['cells']} | {r['failed']} |"
+                    for r in rows]  # fmt: skip
+            out.append("")
     out += [
         "",
         "## Boundaries: the map's and the physical one [mm]",

@@ -17,7 +17,14 @@ from typing import Any
 
 from hrpstop.robustness.wilson import Rate
 
-__all__ = ["DEFAULT_VLS", "boundary_table", "confusion", "summarize", "vl_table"]
+__all__ = [
+    "DEFAULT_VLS",
+    "boundary_table",
+    "confusion",
+    "failure_profile",
+    "summarize",
+    "vl_table",
+]
 
 DEFAULT_VLS = tuple(round(0.02 + 0.005 * k, 3) for k in range(17))  # [m] 0.02 .. 0.10
 
@@ -129,6 +136,27 @@ def _side_counts(lines: list[dict], table: list[dict], side: str) -> dict[str, i
     }
 
 
+def failure_profile(lines: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """Failures of the executed cells by step length (0.05 m bins) and by landing lead
+    T_s1 - t_c (0.1 s bins), whatever the map said: where the physics fails.
+    """
+
+    def bins(key, width: float) -> list[dict[str, Any]]:
+        got: dict[float, list[int]] = defaultdict(lambda: [0, 0])
+        for ln in lines:
+            if ln["executed"]:
+                b = round(math.floor(key(ln) / width + 1e-9) * width, 6)
+                got[b][0] += 1
+                got[b][1] += int(ln["failed"])
+        return [{"from": b, "to": round(b + width, 6), "cells": n, "failed": f}
+                for b, (n, f) in sorted(got.items())]  # fmt: skip
+
+    return {
+        "by_s1": bins(lambda ln: ln["s1"], 0.05),
+        "by_lead": bins(lambda ln: ln["ts1"] - ln["tc"], 0.1),
+    }
+
+
 def _reason_kind(text: str) -> str:
     """A failure reason without its numbers (``ZMP at the support edge for # s``)."""
     return "; ".join(sorted({re.sub(r"[-+]?\d+(\.\d+)?", "#", part.strip())
@@ -159,6 +187,7 @@ def summarize(
     by_side = {side: _side_counts(lines, table, side) for side in ("lo", "hi")}
     out.update(
         by_side=by_side,
+        profile=failure_profile(lines),
         per_tc=[{"tc": t, **per_tc[t]} for t in sorted(per_tc)],
         worst_tc=worst,
         boundaries=table,
