@@ -137,8 +137,9 @@ def _side_counts(lines: list[dict], table: list[dict], side: str) -> dict[str, i
 
 
 def failure_profile(lines: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
-    """Failures of the executed cells by step length (0.05 m bins) and by landing lead
-    T_s1 - t_c (0.1 s bins), whatever the map said: where the physics fails.
+    """Where the physics fails: executed cells by s1 (0.05 m bins) and by T_s1 - t_c (0.1 s).
+
+    Counted whatever the map said about each cell.
     """
 
     def bins(key, width: float) -> list[dict[str, Any]]:
