@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import time
 from pathlib import Path
@@ -113,10 +114,12 @@ def main(argv: list[str] | None = None) -> int:
             shutil.copyfile(png, dest)
             figures.append(f"figures/{dest.name}")
             shown[png.stem] = f"figures/{dest.name}"
-        text = markdown(summary, head["params"], {})
+        text = markdown(summary, head["params"], {}, boundaries=False)
         body = [("##" + ln) if ln.startswith(("# ", "## ")) else ln for ln in text.splitlines()]
         made = f"Made by `{validate_command(head['params'], folder)}`"
-        sections += [*body, "", f"{made}; slices: {', '.join(shown) or 'none'}.", ""]
+        table = os.path.relpath(folder / "validation.md", args.out)
+        where = f"the map's and the physical boundary at every (t_c, T_s1): [{table}]({table})"
+        sections += [*body, "", f"{made}; slices: {', '.join(shown) or 'none'}; {where}.", ""]
         vl = summary.get("vl") or {}
         numbers[robot] = {k: summary[k] for k in ("cells", "executed", "not_executed",
                           "false_safe", "false_unsafe", "matrix", "safe_if_admissible",

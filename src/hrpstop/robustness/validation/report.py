@@ -34,8 +34,20 @@ def _side(d: dict[str, int]) -> str:
     )
 
 
-def markdown(summary: dict[str, Any], params: dict[str, Any], figures: dict[str, str]) -> str:
-    """The summary as Markdown: confusion matrix, rates, per-t_c counts, boundaries, V_L."""
+def markdown(
+    summary: dict[str, Any],
+    params: dict[str, Any],
+    figures: dict[str, str],
+    boundaries: bool = True,
+) -> str:
+    """The summary as Markdown: confusion matrix, rates, per-t_c counts, boundaries, V_L.
+
+    Args:
+        summary: :func:`hrpstop.robustness.validation.summary.summarize`'s dict.
+        params: The validation's parameters.
+        figures: Slice PNGs to show, by name.
+        boundaries: Include the table of every (t_c, T_s1, side) boundary (long).
+    """
     m = summary["matrix"]
     out = [
         f"# Does the criteria map predict physics? ({summary['robot']}, "
@@ -78,25 +90,26 @@ def markdown(summary: dict[str, Any], params: dict[str, Any], figures: dict[str,
             out += [f"| {r['from']:+.2f} … {r['to']:+.2f} | {r['cells']} | {r['failed']} |"
                     for r in rows]  # fmt: skip
             out.append("")
-    out += [
-        "",
-        "## Boundaries: the map's and the physical one [mm]",
-        "",
-        "The physical boundary is the last safe tested s1 walking outwards from inside the "
-        "map's interval (`≥`/`≤`: no tested cell failed, it lies beyond; `none`: the innermost "
-        "tested cell failed).",
-        "",
-        "| t_c [s] | T_s1 [s] | side | map s1 | physical s1 | false safe | false unsafe |",
-        "|---:|---:|---|---:|---:|---:|---:|",
-    ]
-    for r in summary["boundaries"]:
-        phys = "none" if r["physical_s1"] is None else _mm(r["physical_s1"])
-        if r["censored"]:
-            phys = ("≤ " if r["side"] == "lo" else "≥ ") + phys
-        out.append(
-            f"| {r['tc']:.3f} | {r['ts1']:.3f} | {r['side']} | {_mm(r['map_s1'])} | {phys} | "
-            f"{r['false_safe']} | {r['false_unsafe']} |"
-        )
+    if boundaries:
+        out += [
+            "",
+            "## Boundaries: the map's and the physical one [mm]",
+            "",
+            "The physical boundary is the last safe tested s1 walking outwards from inside the "
+            "map's interval (`≥`/`≤`: no tested cell failed, it lies beyond; `none`: the innermost "
+            "tested cell failed).",
+            "",
+            "| t_c [s] | T_s1 [s] | side | map s1 | physical s1 | false safe | false unsafe |",
+            "|---:|---:|---|---:|---:|---:|---:|",
+        ]
+        for r in summary["boundaries"]:
+            phys = "none" if r["physical_s1"] is None else _mm(r["physical_s1"])
+            if r["censored"]:
+                phys = ("≤ " if r["side"] == "lo" else "≥ ") + phys
+            out.append(
+                f"| {r['tc']:.3f} | {r['ts1']:.3f} | {r['side']} | {_mm(r['map_s1'])} | {phys} | "
+                f"{r['false_safe']} | {r['false_unsafe']} |"
+            )
     if "vl" in summary:
         v = summary["vl"]
         out += ["", "## V_L for this robot", "",
