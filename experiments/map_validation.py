@@ -139,7 +139,11 @@ def main(argv: list[str] | None = None) -> int:
                        "cells it admits at small V_L are whole-body balance failures the "
                        "cart-table bound does not see")  # fmt: skip
             else:
-                why = ("the largest candidate whose map admits no tested cell that failed"
+                n = next(r["admissible"] for r in vl["rows"] if r["vl"] == vl["largest_vl"])
+                why = (f"the largest candidate whose map admits no tested cell that failed "
+                       f"(it admits {n} of the {summary['executed']} executed cells; the "
+                       "failures it admits at larger V_L are whole-body balance failures the "
+                       "cart-table bound does not see)"
                        + ("" if vl.get("bounded") else " (not bounded from above)"))  # fmt: skip
             comparisons.append(Comparison(
                 f"vl_{robot}", f"{robot}: largest V_L with no false safe among the tested cells",

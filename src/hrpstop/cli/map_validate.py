@@ -52,7 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     v.add_argument(
         "--vls", type=_floats, default=None, metavar="M,M,...",
-        help="V_L candidates [m] to re-judge the cells with (default 0.02..0.10 for the "
+        help="V_L candidates [m] to re-judge the cells with (default 0.005..0.10 by 0.005 for the "
         "robot's own map, none for --method-map)",
     )  # fmt: skip
     v.add_argument(

@@ -24,7 +24,8 @@ def _vl(v: dict[str, Any]) -> str:
         return f"**none** (already at {low:g} m a failed cell is admissible)"
     if not v["bounded"]:
         return f"**≥ {v['largest_vl']:g} m** (no candidate admits a failed cell)"
-    return f"**{v['largest_vl']:g} m**"
+    n = next(r["admissible"] for r in v["rows"] if r["vl"] == v["largest_vl"])
+    return f"**{v['largest_vl']:g} m** (its map admits {n} of the tested cells)"
 
 
 def _side(d: dict[str, int]) -> str:

@@ -26,7 +26,7 @@ __all__ = [
     "vl_table",
 ]
 
-DEFAULT_VLS = tuple(round(0.02 + 0.005 * k, 3) for k in range(17))  # [m] 0.02 .. 0.10
+DEFAULT_VLS = tuple(round(0.005 * k, 3) for k in range(1, 21))  # [m] 0.005 .. 0.10
 
 
 def _safe(line: dict[str, Any]) -> bool:
