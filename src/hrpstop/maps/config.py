@@ -19,6 +19,7 @@ import numpy as np
 
 from hrpstop.constants import CONTROL_DT
 from hrpstop.errors import ConfigError, check_finite, check_positive
+from hrpstop.maps.toml_writer import dumps_toml
 from hrpstop.pattern.ending import StopEnding
 from hrpstop.pattern.gait import WalkParams
 from hrpstop.pattern.preview import PreviewParams
@@ -376,27 +377,3 @@ def config_from_dict(data: dict[str, Any]) -> MapConfig:
             kwargs[name] = _build(kind, name, top.pop(name))
     kwargs.update(_coerce(MapConfig, "map config", top, skip=tuple(_SECTIONS)))
     return MapConfig(**kwargs)
-
-
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            raise ConfigError(f"cannot write the non-finite number {value!r} to TOML")
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value)  # a JSON string is a valid TOML basic string
-    raise ConfigError(f"cannot write {type(value).__name__} {value!r} to TOML")
-
-
-def dumps_toml(data: dict[str, Any]) -> str:
-    """Write a dict of scalars and one level of tables as TOML."""
-    lines = [f"{key} = {_toml_value(v)}" for key, v in data.items() if not isinstance(v, dict)]
-    for key, table in data.items():
-        if isinstance(table, dict):
-            lines += ["", f"[{key}]"]
-            lines += [f"{k} = {_toml_value(v)}" for k, v in table.items()]
-    return "\n".join(lines) + "\n"

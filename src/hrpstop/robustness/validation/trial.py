@@ -14,8 +14,7 @@ import threading
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
+from hrpstop.jsonable import to_jsonable
 from hrpstop.robustness.validation.config import Cell, ValidationConfig
 from hrpstop.runs.stop_run import MAX_AFTER_END, run_stop
 from hrpstop.runs.trial import Trial, build_trial
@@ -52,14 +51,6 @@ def _context(cfg: ValidationConfig) -> _Context:
     return cache[key]
 
 
-def _clean(v: Any) -> Any:
-    if isinstance(v, np.generic):
-        v = v.item()
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    return v
-
-
 def run_group(cfg: ValidationConfig, cells: list[Cell]) -> list[dict[str, Any]]:
     """Run the forced stops of ``cells`` (one command time); one JSON line (a dict) per cell."""
     ctx = _context(cfg)
@@ -80,11 +71,11 @@ def run_group(cfg: ValidationConfig, cells: list[Cell]) -> list[dict[str, Any]]:
         verdict = dict(run.outcome.choice.details) if run.outcome.choice is not None else {}
         line = cell.to_dict()
         t_cmd = run.outcome.time if run.outcome is not None else math.nan
-        line.update(key=cfg.key(), command_time=_clean(round(t_cmd, 9)))
-        line.update({k: _clean(row[k]) for k in RESULT_KEYS})
+        line.update(key=cfg.key(), command_time=to_jsonable(round(t_cmd, 9)))
+        line.update({k: to_jsonable(row[k]) for k in RESULT_KEYS})
         line.update(
             map_admissible=bool(verdict.get("admissible", False)),
-            inside=_clean(verdict.get("inside")),
+            inside=to_jsonable(verdict.get("inside")),
             executed=not bool(row["landing_soon"]) and row["rule"] == "forced",
         )
         lines.append(line)
