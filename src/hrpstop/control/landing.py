@@ -145,7 +145,9 @@ class TouchdownTiming:
       touchdown, at most ``max_offset`` below the floor); from then on the offset
       decays to zero with ``settle``. At each touchdown :math:`d` moves toward the
       target's height above the landing at that instant (an early touchdown raises
-      it, a late one lowers it).
+      it, a late one lowers it). Before the first touchdown, the offset is the
+      target's height above the lift-off pose when the F/T sensor saw the foot
+      come free (so the first landing already knows how far the soles sink).
     """
 
     def __init__(self, dt: float, params: TouchdownParams | None = None) -> None:
@@ -194,6 +196,22 @@ class TouchdownTiming:
             rate = -p.landing_speed if after > -p.max_offset else 0.0
         self._after[side] = after
         return after, rate
+
+    def liftoff(self, height: float) -> None:
+        """Learn from a lift-off: the F/T sensor saw the foot leave the floor.
+
+        ``height`` [m] is the foot target's height above its lift-off pose then. A
+        foot that has to rise by that much before it comes free is one that sinks as
+        much into the floor under the robot's weight, which is where the next swing
+        will meet the floor. It is the prior of the first landing only: once a
+        touchdown has been seen, touchdowns (which the timing is judged by, at the
+        higher force threshold) alone move the offset. On kairo a lift-off sees
+        about half the height a touchdown does (0.6 against 1.2 mm).
+        """
+        if self.errors:
+            return
+        p = self.params
+        self.offset = float(np.clip(height, -p.max_offset, p.max_offset))
 
     def touchdown(self, t: float, t1: float, height: float) -> None:
         """Learn from a touchdown at ``t`` [s] of the swing planned to land at ``t1``.

@@ -104,6 +104,17 @@ class WalkingController:
         self.generator = PatternGenerator(self.gains, plan.zmp_reference(), mid)
         self.feet = {side: FootTrajectory(start[side]) for side in ("left", "right")}
         self._add_swings(plan, after=-np.inf)
+        self.momentum_ff = None
+        self._com_offset = (np.zeros(2), np.zeros(2))  # its CoM offset [m], velocity [m/s]
+        if self.config.momentum_feedforward:
+            from hrpstop.control.momentum_feedforward import (
+                MomentumFeedforward,
+                angular_momentum_map,
+            )
+
+            k_map = angular_momentum_map(self.ik, self.standing_targets, self.dt)
+            self.momentum_ff = MomentumFeedforward(k_map, robot.mass, self.gains)
+            self.momentum_ff.plan(self.generator, self.feet, plan.end_time)
         self.stabilizer = None
         if self.config.stabilizer:
             from hrpstop.control.stabilizer import Stabilizer, StabilizerGains
@@ -126,6 +137,7 @@ class WalkingController:
         self.contact = ContactHysteresis(0.10 * weight, 0.03 * weight)  # from the F/T forces
         self.contact.state[:] = True
         self._touchdown_seen = {"left": None, "right": None}
+        self._liftoff_seen = {"left": None, "right": None}
         self._swing_z = {"left": 0.0, "right": 0.0}
         self.estimator = KinematicInertialEstimator(
             robot, model, self.initial_q, self.dt, data=self.ik.data
@@ -183,6 +195,8 @@ class WalkingController:
                 traj.hold(t)
         self._add_swings(plan, after=t)
         self.plan = plan
+        if self.momentum_ff is not None:
+            self.momentum_ff.plan(self.generator, self.feet, plan.end_time)
         return replanned
 
     def _swinging_step(self, plan: FootstepPlan, side: str, t: float) -> Step | None:
@@ -230,6 +244,8 @@ class WalkingController:
         """Advance one control period and return the joint references for the servos."""
         sample = self.generator.step()
         t = sample.time
+        if self.momentum_ff is not None:
+            self._com_offset = self.momentum_ff.step(self.generator.tick - 1)
         feet = {}
         sampled = {side: traj.sample(t) for side, traj in self.feet.items()}
         for side, traj in self.feet.items():
@@ -261,8 +277,9 @@ class WalkingController:
                 feet[side] = FootTarget(pose, rate, (float(roll_pitch[0]), float(roll_pitch[1])))
             else:
                 feet[side] = FootTarget(pose, rate)
-        com = np.array([sample.com_in_world[0], sample.com_in_world[1], self.com_height])
-        com_vel = np.array([*sample.com_velocity_in_world, 0.0])
+        dc, dc_rate = self._com_offset
+        com = np.array([*(sample.com_in_world + dc), self.com_height])
+        com_vel = np.array([*(sample.com_velocity_in_world + dc_rate), 0.0])
         yaw = 0.5 * (feet["left"].pose_xyz_yaw[3] + feet["right"].pose_xyz_yaw[3])
         targets = WholeBodyTargets(com, com_vel, feet, yaw)
         result = self.ik.solve(targets, self.dt)
@@ -310,6 +327,13 @@ class WalkingController:
             t = self._last_out.time
             for side, event in zip(SIDES, events, strict=True):
                 swing = self.feet[side].last_swing(t)
+                if event == "liftoff" and swing is not None and self._liftoff_seen[side] != swing:
+                    t0, t1 = swing
+                    if t0 <= t < t0 + 0.5 * (t1 - t0):
+                        self._liftoff_seen[side] = swing
+                        lift_z = self.feet[side].sample(t0 - 1e-9)[0][2]
+                        self.touchdown.liftoff(self._swing_z[side] - lift_z)
+                    continue
                 if event != "touchdown" or swing is None or self._touchdown_seen[side] == swing:
                     continue
                 t0, t1 = swing
@@ -332,11 +356,12 @@ class WalkingController:
             return
         out = self._last_out
         t = out.time
+        dc, dc_rate = self._com_offset  # the CoM asked of the IK is the cart's plus this
         self._corrections = self.stabilizer.update(
             meas,
             out.pattern.zmp_ref_in_world,
-            out.pattern.com_in_world,
-            out.pattern.com_velocity_in_world,
+            out.pattern.com_in_world + dc,
+            out.pattern.com_velocity_in_world + dc_rate,
             {s: out.feet[s].pose_xyz_yaw[[0, 1, 3]] for s in self.feet},  # sampled this tick
             {s: self._swinging(s, t) for s in self.feet},
         )
@@ -346,8 +371,8 @@ class WalkingController:
             # that the controller's Δx is unchanged and only the error terms react.
             c = self.generator.controller
             corr = np.zeros_like(c.state)
-            corr[0] = blend * (meas.com_in_world[:2] - c.state[0])
-            corr[1] = blend * (self.stabilizer.com_velocity - c.state[1])
+            corr[0] = blend * (meas.com_in_world[:2] - dc - c.state[0])
+            corr[1] = blend * (self.stabilizer.com_velocity - dc_rate - c.state[1])
             c.state = c.state + corr
             c.prev_state = c.prev_state + corr
 

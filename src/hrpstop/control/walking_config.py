@@ -46,6 +46,9 @@ class WalkingConfig:
     # support foot for the stabilizer (early touchdown); False: the plan's phase decides.
     early_contact: bool = True
     early_contact_phase: float = 0.8  # [1]
+    # Add the CoM offset that cancels the predicted multibody ZMP shift of the whole
+    # body's angular momentum (control.momentum_feedforward); off: the plain cart-table CoM.
+    momentum_feedforward: bool = False
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)

@@ -125,6 +125,17 @@ class PatternGenerator:
         Returns:
             (n_ticks, 2) cart-table ZMP [m] at ticks k+1 .. k+n_ticks.
         """
+        return self._predict(n_ticks)["zmp"][:, 1:].T
+
+    def predict_state(self, n_ticks: int) -> np.ndarray:
+        """The cart state over the next ``n_ticks`` if nothing is swapped.
+
+        Returns:
+            (n_ticks, 3, 2): [x, ẋ, ẍ] per axis [m, m/s, m/s²] at ticks k+1 .. k+n_ticks.
+        """
+        return self._predict(n_ticks)["state"][:, 1:].transpose(1, 2, 0)
+
+    def _predict(self, n_ticks: int) -> dict[str, np.ndarray]:
         k, n = self.tick, self.n_preview
         self.window()
         need = k + n_ticks + n + 1
@@ -133,7 +144,7 @@ class PatternGenerator:
             self._samples = np.concatenate([self._samples, pad])
         refs = self._samples[k:need].T  # (2, T)
         c = self.controller
-        sim = simulate_batch(
+        return simulate_batch(
             self.gains,
             refs,
             n_ticks,
@@ -141,4 +152,3 @@ class PatternGenerator:
             initial_prev_state=c.prev_state.T,
             initial_jerk=c.jerk,
         )
-        return sim["zmp"][:, 1:].T
