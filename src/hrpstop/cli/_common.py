@@ -28,6 +28,7 @@ def add_trial_outputs(p: Any) -> None:
         help="control (or, with --no-..., leave free) the centroidal angular momentum L in "
         "the whole-body IK (default: the robot's, L free unless its file says otherwise)",
     )
+    add_feedforward_option(p)
     p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
     p.add_argument(
         "--states",
@@ -36,6 +37,28 @@ def add_trial_outputs(p: Any) -> None:
         help="write the per-tick MuJoCo state trajectory and the scene MJCF to this .npz "
         "(replay it with `hrpstop replay --states PATH.npz --frames F.png`)",
     )
+
+
+def add_feedforward_option(p: Any) -> None:
+    """``--[no-]momentum-feedforward``: the CoM stage that cancels the predicted L̇ ZMP shift."""
+    import argparse
+
+    p.add_argument(
+        "--momentum-feedforward",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="add (or, with --no-..., leave out) the CoM offset that cancels the predicted "
+        "ZMP shift of the whole body's angular momentum (default: on; docs/balance.md)",
+    )
+
+
+def walking_config_from(args: Any, **fields: Any) -> Any:
+    """The WalkingConfig of the controller options (IK choice, momentum feed-forward)."""
+    from hrpstop.control.walking_config import WalkingConfig
+
+    if getattr(args, "momentum_feedforward", None) is not None:
+        fields["momentum_feedforward"] = args.momentum_feedforward
+    return WalkingConfig(ik_gains=ik_gains_from(args), **fields)
 
 
 def ik_gains_from(args: Any) -> Any:

@@ -62,6 +62,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="control (or leave free) the centroidal angular momentum L in the whole-body IK "
         "of every trial (default: the robot's)",
     )
+    from hrpstop.cli._common import add_feedforward_option
+
+    add_feedforward_option(v)
     v.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     v.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a Dask scheduler")
     v.add_argument("--max-groups", type=int, default=None, help="run at most N groups now")
@@ -71,12 +74,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hrpstop.cli._common import emit_json, ik_gains_from
-    from hrpstop.control.walking_config import WalkingConfig
+    from hrpstop.cli._common import emit_json, walking_config_from
     from hrpstop.robustness.validation.config import ValidationConfig
     from hrpstop.robustness.validation.run import run_validation
 
-    controller = WalkingConfig(ik_gains=ik_gains_from(args))
+    controller = walking_config_from(args)
     kw = dict(robot=args.robot, map_path=args.method_map, vl=args.vl, controller=controller)
     if args.quick:
         cfg = ValidationConfig.quick(**kw)

@@ -83,8 +83,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
 
-    from hrpstop.cli._common import emit_json, ik_gains_from, trial_observers, write_renders
-    from hrpstop.control.walking_config import WalkingConfig
+    from hrpstop.cli._common import emit_json, trial_observers, walking_config_from, write_renders
     from hrpstop.errors import ConfigError
     from hrpstop.runs.spec import StopTrigger, TrialSpec
     from hrpstop.runs.trial import run_trial
@@ -128,7 +127,7 @@ def _run(args: argparse.Namespace) -> int:
         disturbance=disturbance,
         map_path=args.map,
         ending=args.ending,
-        controller=WalkingConfig(ik_gains=ik_gains_from(args)),
+        controller=walking_config_from(args),
     )
     observers = trial_observers(args)
     done = run_trial(spec, observers)

@@ -65,6 +65,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="gait-cycle sweep: control (or, with --no-..., leave free) the centroidal angular "
         "momentum L in the whole-body IK (default: the robot's, L free unless its file says so)",
     )
+    from hrpstop.cli._common import add_feedforward_option
+
+    add_feedforward_option(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     mc = p.add_argument_group("Monte Carlo under disturbances")
@@ -131,10 +134,9 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _controller(args: argparse.Namespace) -> Any:
-    from hrpstop.cli._common import ik_gains_from
-    from hrpstop.control.walking_config import WalkingConfig
+    from hrpstop.cli._common import walking_config_from
 
-    return WalkingConfig(ik_gains=ik_gains_from(args))  # None: the robot's default IK gains
+    return walking_config_from(args)  # ik_gains None: the robot's default IK gains
 
 
 def _run_cycle(args: argparse.Namespace) -> int:

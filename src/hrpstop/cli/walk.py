@@ -31,8 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hrpstop.cli._common import emit_json, ik_gains_from, trial_observers, write_renders
-    from hrpstop.control.walking_config import WalkingConfig
+    from hrpstop.cli._common import emit_json, trial_observers, walking_config_from, write_renders
     from hrpstop.errors import ConfigError
     from hrpstop.runs.walk import run_walk
 
@@ -41,7 +40,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.plot is not None and not str(args.plot).endswith(".png"):
         raise ConfigError(f"--plot={args.plot!r} must end in .png")
 
-    config = WalkingConfig(stabilizer=not args.no_stabilizer, ik_gains=ik_gains_from(args))
+    config = walking_config_from(args, stabilizer=not args.no_stabilizer)
     observers = trial_observers(args)
     summary, trace = run_walk(
         args.robot, args.steps, config=config, step_width=args.step_width, observers=observers

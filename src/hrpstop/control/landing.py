@@ -157,6 +157,10 @@ class TouchdownTiming:
         self.errors: list[float] = []  # touchdown time errors [s] (actual - planned)
         self._after: dict[str, float | None] = {"left": None, "right": None}  # [m] after t1
         self._down = {"left": False, "right": False}  # touched down since the landing
+        # The swing (t0, t1) each foot's offset was last shaped for, and the blend of a
+        # re-timed swing: (re-plan time, new landing, gap [m]).
+        self._swing: dict[str, tuple[float, float] | None] = {"left": None, "right": None}
+        self._blend: dict[str, tuple[float, float, float] | None] = {"left": None, "right": None}
 
     def delta_z(
         self, side: str, t: float, t0: float | None, t1: float | None, in_contact: bool
@@ -170,19 +174,28 @@ class TouchdownTiming:
             t1: That swing's planned landing [s].
             in_contact: Whether the F/T sensor says the foot is in contact.
         """
-        p = self.params
         if t0 is None or t1 is None or t <= t0:
             return 0.0, 0.0
-        duration = t1 - t0
         if t < t1:
             self._after[side] = None
             self._down[side] = in_contact and tau_of(t, t0, t1) > 0.9
-            tau = (t - t0) / duration
-            s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
-            ds = 30.0 * tau**2 * (1.0 - tau) ** 2 / duration
-            bump = p.landing_speed * duration * tau**3 * (1.0 - tau)
-            dbump = p.landing_speed * (3.0 * tau**2 - 4.0 * tau**3)
-            return self.offset * s + bump, self.offset * ds + dbump
+            z, rate = self._in_swing(t, t0, t1)
+            last = self._swing[side]
+            if last is not None and last[0] == t0 and last[1] != t1 and last[1] > t - 1e-9:
+                # Re-timed in mid-air (a stop): the profile of the new landing time
+                # starts from where the old one was, the gap fading out by the landing.
+                old, _ = self._in_swing(t, t0, last[1])
+                self._blend[side] = (t, t1, old - z)
+            self._swing[side] = (t0, t1)
+            blend = self._blend[side]
+            if blend is not None and blend[1] == t1:
+                tr, _, gap = blend
+                span = t1 - tr
+                tau = tau_of(t, tr, t1)
+                z += gap * (1.0 - tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau))
+                rate -= gap * 30.0 * tau**2 * (1.0 - tau) ** 2 / span
+            return z, rate
+        p = self.params
         after = self._after[side]
         if after is None:
             after = self.offset
@@ -196,6 +209,17 @@ class TouchdownTiming:
             rate = -p.landing_speed if after > -p.max_offset else 0.0
         self._after[side] = after
         return after, rate
+
+    def _in_swing(self, t: float, t0: float, t1: float) -> tuple[float, float]:
+        """The offset [m] and its rate [m/s] of a swing from ``t0`` to ``t1`` at ``t`` < ``t1``."""
+        p = self.params
+        duration = t1 - t0
+        tau = (t - t0) / duration
+        s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
+        ds = 30.0 * tau**2 * (1.0 - tau) ** 2 / duration
+        bump = p.landing_speed * duration * tau**3 * (1.0 - tau)
+        dbump = p.landing_speed * (3.0 * tau**2 - 4.0 * tau**3)
+        return self.offset * s + bump, self.offset * ds + dbump
 
     def liftoff(self, height: float) -> None:
         """Learn from a lift-off: the F/T sensor saw the foot leave the floor.

@@ -52,46 +52,55 @@ from hrpstop.control.wholebody import WholeBodyIK
 from hrpstop.pattern.generator import PatternGenerator
 from hrpstop.pattern.preview import PreviewController, PreviewGains
 
-__all__ = ["MomentumFeedforward", "angular_momentum_map"]
+__all__ = ["MomentumFeedforward", "angular_momentum_map", "ik_angular_momentum"]
 
 SIDES = ("left", "right")
 
 
-def angular_momentum_map(ik: WholeBodyIK, standing: WholeBodyTargets, dt: float) -> np.ndarray:
-    """The IK's centroidal angular momentum per unit task velocity, at its current posture.
+def ik_angular_momentum(
+    ik: WholeBodyIK,
+    standing: WholeBodyTargets,
+    dt: float,
+    com_velocity: np.ndarray,
+    feet_rates: dict[str, np.ndarray],
+) -> np.ndarray:
+    """L [N m s] of one IK solve from the IK's current posture, the configuration kept.
 
-    Each column is :math:`L` [N m s] of one IK solve for a unit velocity [m/s] of
-    one input, minus the solve at rest: the CoM's (x, y), then the left foot's and
-    the right foot's (x, y) velocity, both feet held in the IK as when walking.
-    The IK's configuration is left as it was.
-
-    Returns:
-        (3, 6) matrix K with :math:`L \\approx K\\,[\\dot c_{xy}; \\dot x_{left,xy}; \\dot x_{right,xy}]`.
+    ``standing`` gives the CoM and the feet poses (the feet held there); the CoM
+    moves at ``com_velocity`` (3,) [m/s] and each foot in ``feet_rates`` at its
+    linear velocity (3,) [m/s].
     """
     q0 = ik.q.copy()
-
-    def momentum(com_velocity: np.ndarray, feet_rates: dict[str, np.ndarray]) -> np.ndarray:
-        feet = {
-            s: FootTarget(t.pose_xyz_yaw, np.r_[feet_rates.get(s, np.zeros(3)), 0.0])
-            for s, t in standing.feet.items()
-        }
-        targets = WholeBodyTargets(
-            standing.com_in_world, com_velocity, feet, standing.waist_yaw
-        )
-        ik.q = q0.copy()
-        result = ik.solve(targets, dt)
-        ik.update(q0)
-        return ik.data.Ag[3:] @ result.v
-
-    base = momentum(np.zeros(3), {})
-    columns = []
-    for axis in range(2):
-        columns.append(momentum(np.eye(3)[axis], {}) - base)
-    for side in SIDES:
-        for axis in range(2):
-            columns.append(momentum(np.zeros(3), {side: np.eye(3)[axis]}) - base)
+    feet = {
+        s: FootTarget(t.pose_xyz_yaw, np.r_[feet_rates.get(s, np.zeros(3)), 0.0])
+        for s, t in standing.feet.items()
+    }
+    targets = WholeBodyTargets(standing.com_in_world, com_velocity, feet, standing.waist_yaw)
+    result = ik.solve(targets, dt)  # computes the kinematics at q0, then integrates
+    momentum = ik.data.Ag[3:] @ result.v
     ik.q = q0
     ik.update()
+    return momentum
+
+
+def angular_momentum_map(ik: WholeBodyIK, standing: WholeBodyTargets, dt: float) -> np.ndarray:
+    r"""The IK's centroidal angular momentum per unit task velocity, at its current posture.
+
+    Each column is :math:`L` [N m s] of one IK solve (:func:`ik_angular_momentum`)
+    for a unit velocity [m/s] of one input, minus the solve at rest: the CoM's
+    (x, y), then the left foot's and the right foot's (x, y) velocity, both feet
+    held in the IK as when walking. The IK's configuration is left as it was.
+
+    Returns:
+        (3, 6) matrix K with
+        :math:`L \approx K\,[\dot c_{xy}; \dot x_{left,xy}; \dot x_{right,xy}]`.
+    """
+    zero = np.zeros(3)
+    base = ik_angular_momentum(ik, standing, dt, zero, {})
+    columns = [ik_angular_momentum(ik, standing, dt, np.eye(3)[a], {}) - base for a in range(2)]
+    for side in SIDES:
+        for a in range(2):
+            columns.append(ik_angular_momentum(ik, standing, dt, zero, {side: np.eye(3)[a]}) - base)
     return np.stack(columns, axis=1)
 
 

@@ -339,9 +339,12 @@ class WalkingController:
                 t0, t1 = swing
                 if t < t0 + 0.1 * (t1 - t0):
                     continue  # chatter at lift-off
-                self._touchdown_seen[side] = swing
                 land_z = self.feet[side].sample(t1 + 1e-9)[0][2]
-                self.touchdown.touchdown(t, t1, self._swing_z[side] - land_z)
+                height = self._swing_z[side] - land_z
+                if height > 2.0 * self.touchdown.params.max_offset:
+                    continue  # a force spike of the foot's own inertia, far above the floor
+                self._touchdown_seen[side] = swing
+                self.touchdown.touchdown(t, t1, height)
         if self.deflection is not None and self._last_out is not None:
             p = self._last_out.pattern
             fz = np.asarray(meas.normal_force, dtype=float).copy()
