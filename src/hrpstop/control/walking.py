@@ -290,11 +290,16 @@ class WalkingController:
         return self._last_out
 
     def _swing_phase(self, side: str, t: float) -> float | None:
-        """Progress in [0, 1] of ``side``'s swing at ``t``; None when the foot stands."""
-        seg = self.feet[side].segment_at(t)
-        t0, t1 = getattr(seg, "t0", None), getattr(seg, "t1", None)
-        if t0 is None or t1 is None or not t1 > t0:
+        """Progress in [0, 1] of ``side``'s swing at ``t``; None when the foot stands.
+
+        A swing re-planned in the air counts from its original lift-off, so that what
+        fades in over the swing (the lean compensation) does not restart at a stop.
+        """
+        traj = self.feet[side]
+        swing = traj.last_swing(t) if traj.is_swinging(t) else None
+        if swing is None or not swing[1] > swing[0]:
             return None
+        t0, t1 = swing
         return min(max((t - t0) / (t1 - t0), 0.0), 1.0)
 
     def _swinging(self, side: str, t: float) -> bool:

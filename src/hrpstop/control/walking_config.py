@@ -47,8 +47,9 @@ class WalkingConfig:
     early_contact: bool = True
     early_contact_phase: float = 0.8  # [1]
     # Add the CoM offset that cancels the predicted multibody ZMP shift of the whole
-    # body's angular momentum (control.momentum_feedforward); off: the plain cart-table CoM.
-    momentum_feedforward: bool = False
+    # body's angular momentum (control.momentum_feedforward); off: the plain cart-table
+    # CoM. On by default, chosen by measurement (docs/balance.md).
+    momentum_feedforward: bool = True
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)
