@@ -113,17 +113,24 @@ def test_suggested_gait_scales_with_the_sole(tmp_path):
     assert legs_only.double_support == pytest.approx(0.1)
 
 
-def test_g1_walks_4_steps_from_its_file_and_falls_without_its_walking_tables(tmp_path):
+def test_g1_walks_4_steps_from_its_file():
     summary = judge_walk(G1_FILE, 4)
     assert not summary["failed"], summary["failure_reason"]
     assert summary["min_support_margin"] > 0.003 and summary["edge_time"] == 0.0
     assert summary["at_rest"]
-    # Negative control: the controller's HRP-2 defaults (angular momentum free).
-    plain = judge_walk(
-        _g1_variant(tmp_path, "g1_plain", drop=("walking.ik", "walking.stabilizer")), 4
-    )
-    assert plain["failed"]
-    assert "fall" in plain["failure_reason"]
+
+
+def test_g1_walks_on_the_defaults_with_the_momentum_feedforward_and_falls_without(tmp_path):
+    # Without its walking tables (angular momentum free, kairo's stabilizer gains),
+    # the swing leg's dL/dt is what tipped G1 over: the feed-forward that puts it
+    # into the CoM (on by default) makes the same file walk; without it, it fails.
+    plain = _g1_variant(tmp_path, "g1_plain", drop=("walking.ik", "walking.stabilizer"))
+    summary = judge_walk(plain, 4)
+    assert not summary["failed"], summary["failure_reason"]
+    assert summary["min_support_margin"] > 0.005
+    without = judge_walk(plain, 4, config=WalkingConfig(momentum_feedforward=False))
+    assert without["failed"]
+    assert without["edge_time"] > 0.5  # [s] on its edges (10 steps: it falls)
 
 
 def test_g1_walks_4_steps_with_the_suggested_gait(tmp_path):
