@@ -5,10 +5,12 @@ import pytest
 
 from hrpstop import ConfigError
 from hrpstop.control.contact import ContactHysteresis
+from hrpstop.control.walking import SIDES
 from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.pattern.gait import straight_walk
 from hrpstop.robots.registry import get_robot
 from hrpstop.runs.judge import FailureRules, judge_plan
+from hrpstop.runs.session import Session
 from hrpstop.runs.walk import walk_params_for
 from hrpstop.sim.disturbances import Disturbance
 
@@ -74,12 +76,19 @@ def test_a_nominal_walk_keeps_a_margin(nominal_walk):
     assert nominal_walk["min_support_margin"] > 0.010
 
 
-def test_without_the_early_contact_rule_the_first_landing_reaches_the_heel():
-    # Negative control of the margin above: the first swing foot touches down 40 ms
-    # early; if the stabilizer keeps treating it as swinging until the planned
-    # landing, force-difference control then yanks it off the floor and the
-    # measured ZMP runs to the support heel (0.23 mm margin measured).
+def test_an_early_touchdown_late_in_the_swing_is_a_support_foot_for_the_stabilizer():
+    # The early-contact rule. Its physics negative control (without it the first
+    # landing, 40 ms early, was yanked off and the ZMP ran to the heel: 0.23 mm) is
+    # gone since the first landing has a height prior and the CoM the momentum
+    # feed-forward: a 2-step walk keeps 38 mm with the rule off (docs/balance.md).
+    # What stays testable is the rule itself, on the controller.
     kairo = get_robot("kairo")
     plan = straight_walk(walk_params_for(kairo, 2))
-    out = judge_plan("kairo", plan, WalkingConfig(early_contact=False))
-    assert out["min_support_margin"] < 0.005
+    for early, expected in ((True, False), (False, True)):
+        c = Session(kairo, plan, WalkingConfig(early_contact=early)).controller
+        step = plan.steps[0]
+        late = step.liftoff_time + 0.9 * (step.landing_time - step.liftoff_time)
+        early_phase = step.liftoff_time + 0.5 * (step.landing_time - step.liftoff_time)
+        c.contact.state[SIDES.index(step.foot)] = True  # the F/T sees the foot down
+        assert c._swinging(step.foot, late) is expected
+        assert c._swinging(step.foot, early_phase) is True  # mid-swing: a spike, not support

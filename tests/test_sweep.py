@@ -59,9 +59,12 @@ def test_sweep_trials_judge_only_the_landings_they_saw(sweep):
     # Each sweep trial restarts from a snapshot taken during the walk: the landings
     # before it were never seen by its judge and must not count as missed (they gave
     # touchdown errors of several seconds, the time since those landings).
+    # A stop in double support after an on-time landing has no landing to judge (None).
     result, _ = sweep
-    for r in result["rows"]:
-        assert r["touchdown_error"] is not None and r["touchdown_error"] < 0.3, r
+    judged = [r for r in result["rows"] if r["touchdown_error"] is not None]
+    assert len(judged) >= len(result["rows"]) // 2
+    for r in judged:
+        assert r["touchdown_error"] < 0.3, r
 
 
 def test_a_trial_from_a_snapshot_is_the_trial_from_standing():
