@@ -117,6 +117,15 @@ def main(argv: list[str] | None = None) -> int:
         text = markdown(summary, head["params"], {}, boundaries=False)
         body = [("##" + ln) if ln.startswith(("# ", "## ")) else ln for ln in text.splitlines()]
         made = f"Made by `{validate_command(head['params'], folder)}`"
+        from hrpstop.control.walking_config import WalkingConfig
+
+        current = repr(WalkingConfig())
+        if head["params"].get("controller") not in (None, current):
+            made += (
+                f" **with another controller than the current default** (its: "
+                f"`{head['params']['controller']}`; now: `{current}`): rerun that command "
+                "into a new folder to measure this one"
+            )
         table = os.path.relpath(folder / "validation.md", args.out)
         where = f"the map's and the physical boundary at every (t_c, T_s1): [{table}]({table})"
         sections += [*body, "", f"{made}; slices: {', '.join(shown) or 'none'}; {where}.", ""]
