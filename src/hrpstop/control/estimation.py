@@ -73,7 +73,6 @@ class KinematicInertialEstimator:
         pin.framesForwardKinematics(model, self.data, self.q)
         self.anchor = np.array([self.data.oMf[f].translation for f in self._frames])  # (2, 3)
         self.com = pin.centerOfMass(model, self.data, self.q).copy()
-        self.feet_in_world = self.anchor.copy()  # (2, 3) sole origins, estimated [m]
         self.com_velocity = np.zeros(3)
         self.zmp_in_world = np.full(2, np.nan)  # measured ZMP of the last update [m]; NaN: none
         self.error: np.ndarray | None = None  # estimate - truth (3,) [m], when given
@@ -117,7 +116,6 @@ class KinematicInertialEstimator:
             if not loaded[k]:
                 self.anchor[k] = feet[k] + base if feet_targets is None else feet_targets[k]
         self._base = base
-        self.feet_in_world = feet + base  # (2, 3) sole origins from encoders + IMU [m]
         q[:3] = base
         com = pin.centerOfMass(self.model, self.data, q).copy()
         raw = (com - self.com) / self.dt if self._started else np.zeros(3)

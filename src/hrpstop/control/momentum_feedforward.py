@@ -156,8 +156,3 @@ class MomentumFeedforward:
         window = self.window(tick)
         state = self.controller.step(window[0], window)
         return state[0].copy(), state[1].copy()
-
-    @property
-    def offset(self) -> np.ndarray:
-        """Current CoM offset (x, y) [m]."""
-        return self.controller.state[0].copy()

@@ -14,12 +14,21 @@ velocity stay continuous at the switch.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hrpstop.errors import PlanError, check_finite
 
-__all__ = ["CubicSegment", "FootTrajectory", "MinJerkSwing", "Stance"]
+if TYPE_CHECKING:
+    from hrpstop.pattern.gait import FootPose
+
+__all__ = ["CubicSegment", "FootTrajectory", "MinJerkSwing", "Stance", "pose4"]
+
+
+def pose4(pose: FootPose, z: float = 0.0) -> np.ndarray:
+    """A footstep pose as the (x, y, z, yaw) [m, m, m, rad] that the trajectories use."""
+    return np.array([pose.x, pose.y, z, pose.yaw])
 
 
 @dataclass(frozen=True)

@@ -22,9 +22,14 @@ from hrpstop.control.estimation import KinematicInertialEstimator
 from hrpstop.control.ik_interface import FootTarget, IkGains, IkResult, WholeBodyTargets
 from hrpstop.control.landing import LandingCompensation, TouchdownTiming
 from hrpstop.control.swing import CubicSegment, FootTrajectory
-from hrpstop.control.walking_config import WalkingConfig, half_sitting_configuration
+from hrpstop.control.swing import pose4 as _pose4
+from hrpstop.control.walking_config import (
+    WalkingConfig,
+    ankle_stiffness,
+    half_sitting_configuration,
+)
 from hrpstop.control.wholebody import WholeBodyIK
-from hrpstop.pattern.gait import FootPose, FootstepPlan, Phase, Step
+from hrpstop.pattern.gait import FootstepPlan, Phase, Step
 from hrpstop.pattern.generator import PatternGenerator, PatternSample
 from hrpstop.pattern.preview import PreviewGains
 from hrpstop.robots.description import RobotDescription
@@ -32,7 +37,7 @@ from hrpstop.robots.measurement import Measurement
 
 SIDES = ("left", "right")
 
-__all__ = ["TickOutput", "WalkingController"]
+__all__ = ["TickOutput", "WalkingController", "ankle_stiffness"]
 
 
 @dataclass(frozen=True)
@@ -44,17 +49,6 @@ class TickOutput:
     com_target_in_world: np.ndarray  # (3,) [m]
     feet: dict[str, FootTarget]
     ik: IkResult
-
-
-def _pose4(pose: FootPose, z: float = 0.0) -> np.ndarray:
-    return np.array([pose.x, pose.y, z, pose.yaw])
-
-
-def ankle_stiffness(robot: RobotDescription, model: pin.Model) -> float:
-    """Servo stiffness of the joint that carries the left sole (the ankle roll) [N m] / [rad]."""
-    joint = model.frames[model.getFrameId(robot.feet[0].sole_site)].parentJoint
-    gains = dict(zip(robot.joint_names, robot.servo_gains, strict=True))
-    return float(gains[model.names[joint]].kp)
 
 
 class WalkingController:
@@ -205,35 +199,13 @@ class WalkingController:
         )
 
     def replan_speed_ratio(self, plan: FootstepPlan, n_samples: int = 20) -> float:
-        """Joint-speed need of re-planning the swing foot to ``plan``, without installing it.
+        """Joint-speed need of re-planning the swing foot to ``plan``.
 
-        For a foot in mid-swing whose landing would change, the cubic re-plan from its
-        current position and velocity is sampled; each sampled foot velocity is mapped
-        to the swing leg's joint rates with the leg Jacobian at the current
-        configuration (the base taken as still). The result is the largest ratio of a
-        joint rate to its velocity limit: above 1 the re-planned step cannot be
-        executed within the limits (paper Sec. III-A: "the joint angular velocity of
-        the swing leg goes over the limit"). 0 when no foot is in the air.
+        See :func:`hrpstop.control.swing_speed.replan_speed_ratio`.
         """
-        t = self.generator.time
-        worst = 0.0
-        self.ik.update()
-        for side, traj in self.feet.items():
-            step = self._swinging_step(plan, side, t)
-            if step is None or not traj.is_swinging(t):
-                continue
-            p0, v0 = traj.sample(t)
-            seg = CubicSegment.toward(
-                p0, v0, _pose4(step.target), t, step.landing_time, self.config.lift_height
-            )
-            cols, limits = self._leg_columns[side]
-            jac = self.ik.foot_jacobian(side)[:, cols]
-            for tt in np.linspace(t, step.landing_time, n_samples):
-                _, rate = seg.sample(tt)
-                twist = np.array([rate[0], rate[1], rate[2], 0.0, 0.0, rate[3]])
-                qdot = np.linalg.lstsq(jac, twist, rcond=None)[0]
-                worst = max(worst, float(np.max(np.abs(qdot) / limits)))
-        return worst
+        from hrpstop.control.swing_speed import replan_speed_ratio
+
+        return replan_speed_ratio(self, plan, n_samples)
 
     def phase(self) -> Phase:
         """The plan's phase at the current time."""

@@ -18,7 +18,7 @@ from hrpstop.errors import ConfigError, check_positive
 from hrpstop.pattern.preview import PreviewParams
 from hrpstop.robots.description import RobotDescription
 
-__all__ = ["WalkingConfig", "cart_table_height", "half_sitting_configuration"]
+__all__ = ["WalkingConfig", "ankle_stiffness", "cart_table_height", "half_sitting_configuration"]
 
 
 @dataclass(frozen=True)
@@ -97,3 +97,10 @@ def half_sitting_configuration(robot: RobotDescription, model: pin.Model) -> np.
     for name, angle in zip(robot.joint_names, robot.half_sitting, strict=True):
         q[model.joints[model.getJointId(name)].idx_q] = angle
     return q
+
+
+def ankle_stiffness(robot: RobotDescription, model: pin.Model) -> float:
+    """Servo stiffness of the joint that carries the left sole (the ankle roll) [N m] / [rad]."""
+    joint = model.frames[model.getFrameId(robot.feet[0].sole_site)].parentJoint
+    gains = dict(zip(robot.joint_names, robot.servo_gains, strict=True))
+    return float(gains[model.names[joint]].kp)
