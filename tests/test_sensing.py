@@ -15,6 +15,7 @@ from hrpstop.sim.sensing import (
     FeetSensing,
     contact_cop_in_world,
     convex_hull,
+    point_margin_in_polygon,
     signed_distance_to_polygon,
     zmp_on_plane,
 )
@@ -55,6 +56,18 @@ def test_signed_distance_is_vectorised():
     np.testing.assert_allclose(
         signed_distance_to_polygon(pts, SQUARE), [[0.5, -1.0], [0.1, -1.0]], atol=1e-12
     )
+
+
+def test_point_margin_equals_the_array_formula_to_the_bit():
+    """The per-tick scalar margin is the vectorised one, inside and outside the hull."""
+    rng = np.random.default_rng(3)
+    for _ in range(500):
+        hull = convex_hull(rng.normal(size=(8, 2)) * 0.1)
+        point = rng.normal(size=2) * 0.12
+        assert point_margin_in_polygon(point, hull) == float(
+            signed_distance_to_polygon(point[None], hull)[0]
+        )
+    assert point_margin_in_polygon(np.zeros(2), np.empty((0, 2))) == -np.inf
 
 
 @pytest.fixture(scope="module")

@@ -167,9 +167,8 @@ class Stabilizer:
     def _clip_into_sole(self, point_in_sole: np.ndarray, margin: float = 0.01) -> np.ndarray:
         back, front = -self.sole.ankle_to_heel + margin, self.sole.ankle_to_toe - margin
         half = 0.5 * self.sole.width - margin
-        return np.array(
-            [np.clip(point_in_sole[0], back, front), np.clip(point_in_sole[1], -half, half)]
-        )
+        x, y = float(point_in_sole[0]), float(point_in_sole[1])
+        return np.array([min(max(x, back), front), min(max(y, -half), half)])
 
     def update(
         self,
@@ -212,8 +211,9 @@ class Stabilizer:
             x, y, yaw = feet_xy_yaw[side]
             c, s_ = math.cos(yaw), math.sin(yaw)
             rot_t[side] = np.array([[c, s_], [-s_, c]])  # world -> sole (2-D)
-            local = self._clip_into_sole(rot_t[side] @ (p_d - [x, y]), g.cop_margin)
-            cops[side] = np.array([x, y]) + rot_t[side].T @ local
+            origin = np.array([x, y])
+            local = self._clip_into_sole(rot_t[side] @ (p_d - origin), g.cop_margin)
+            cops[side] = origin + rot_t[side].T @ local
         if both:
             seg = cops["right"] - cops["left"]
             alpha = float(
@@ -235,13 +235,13 @@ class Stabilizer:
             self.dz += dt * (-g.force * (diff_des - diff_meas) - self.dz / g.force_leak)
         else:
             self.dz -= dt * self.dz / g.force_leak
-        self.dz = float(np.clip(self.dz, -g.max_dz, g.max_dz))
+        self.dz = min(max(float(self.dz), -g.max_dz), g.max_dz)
         # 5. Body inclination from the IMU (world axes).
         lean = np.zeros(2)
         if g.attitude > 0 and meas.base_orientation_in_world is not None:
             lean = base_roll_pitch(meas.base_orientation_in_world)
         out = {}
-        fz_total = max(float(np.sum(np.where([loaded[s] for s in SIDES], fz, 0.0))), 1e-9)
+        fz_total = max(sum(float(fz[i]) for i, s in enumerate(SIDES) if loaded[s]), 1e-9)
         for i, side in enumerate(SIDES):
             tilt = self.tilt[side]
             rate = np.zeros(2)

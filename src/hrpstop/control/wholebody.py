@@ -41,6 +41,8 @@ damped pseudo-inverse (CoM task, velocity scaling and position clipping) for com
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
@@ -53,9 +55,13 @@ from hrpstop.robots.description import RobotDescription
 __all__ = ["WholeBodyIK"]
 
 
-def _yaw_rotation(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+def _yaw_rotation(yaw: float, out: np.ndarray | None = None) -> np.ndarray:
+    """Rotation about world z by ``yaw`` [rad], written into ``out`` when given."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    if out is None:
+        out = np.eye(3)
+    out[0, 0], out[0, 1], out[1, 0], out[1, 1] = c, -s, s, c
+    return out
 
 
 def _damped_pinv(jac: np.ndarray, damping: float) -> np.ndarray:
@@ -137,6 +143,8 @@ class WholeBodyIK:
         self._q_low_m = self._q_low + g.limit_margin
         self._q_high_m = self._q_high - g.limit_margin
         self._qp = QpSolver(self.gains.qp_backend, model.nv, 6 * len(self.foot_frames))
+        self._rot_ref = np.eye(3)  # scratch for the reference orientations
+        self._feet_buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._lb = np.full(model.nv, -np.inf)
         self._ub = np.full(model.nv, np.inf)
 
@@ -181,35 +189,43 @@ class WholeBodyIK:
         """Rows (6 n_feet, nv) and right-hand side of the foot velocity task."""
         k_f = self.gains.foot
         n = len(targets.feet)
-        jac = np.empty((6 * n, self.model.nv))
-        rhs = np.empty(6 * n)
+        jac, rhs = self._feet_buffers.get(n) or self._feet_buffers.setdefault(
+            n, (np.empty((6 * n, self.model.nv)), np.empty(6 * n))
+        )
+        rot_ref = self._rot_ref
+        data, model, world = self.data, self.model, pin.LOCAL_WORLD_ALIGNED
         for k, (side, target) in enumerate(targets.feet.items()):
             frame = self.foot_frames[side]
-            pose = self.data.oMf[frame]
+            pose = data.oMf[frame]
             rot = pose.rotation
-            rot_ref = _yaw_rotation(float(target.pose_xyz_yaw[3]))
+            pose_ref, rate_ref = target.pose_xyz_yaw, target.rate_xyz_yaw
+            _yaw_rotation(float(pose_ref[3]), rot_ref)
+            ref = rot_ref
             if target.roll_pitch != (0.0, 0.0):
                 roll, pitch = target.roll_pitch
-                rot_ref = rot_ref @ pin.rpy.rpyToMatrix(roll, pitch, 0.0)
-            row = slice(6 * k, 6 * k + 6)
-            rhs[6 * k : 6 * k + 3] = target.rate_xyz_yaw[:3] + k_f * (
-                target.pose_xyz_yaw[:3] - pose.translation
-            )
-            rhs[6 * k + 3 : 6 * k + 6] = k_f * (rot @ pin.log3(rot.T @ rot_ref))  # in world
-            rhs[6 * k + 5] += target.rate_xyz_yaw[3]
-            jac[row] = pin.getFrameJacobian(self.model, self.data, frame, pin.LOCAL_WORLD_ALIGNED)
+                ref = rot_ref @ pin.rpy.rpyToMatrix(roll, pitch, 0.0)
+            i = 6 * k
+            rhs[i : i + 3] = rate_ref[:3] + k_f * (pose_ref[:3] - pose.translation)
+            rhs[i + 3 : i + 6] = k_f * (rot @ pin.log3(rot.T @ ref))  # in world
+            rhs[i + 5] += rate_ref[3]
+            jac[i : i + 6] = pin.getFrameJacobian(model, data, frame, world)
         return jac, rhs
 
     def _waist_task(self, targets: WholeBodyTargets) -> tuple[np.ndarray, np.ndarray]:
         base_rot = self.data.oMi[1].rotation
-        waist_err = base_rot @ pin.log3(base_rot.T @ _yaw_rotation(targets.waist_yaw))
+        ref = _yaw_rotation(float(targets.waist_yaw), self._rot_ref)
+        waist_err = base_rot @ pin.log3(base_rot.T @ ref)
         j_base = pin.getJointJacobian(self.model, self.data, 1, pin.LOCAL_WORLD_ALIGNED)[3:]
         return j_base, self.gains.waist * waist_err
 
     def _foot_residual(self, jac: np.ndarray, rhs: np.ndarray, v: np.ndarray, dt: float) -> float:
-        err = (jac @ v - rhs).reshape(-1, 2, 3)  # (n_feet, linear | angular, 3)
-        norms = np.sqrt(np.einsum("fki,fki->fk", err, err))  # (n_feet, 2)
-        return float((norms[:, 0] + self._sole_half_length * norms[:, 1]).max() * dt)
+        err = (jac @ v - rhs).tolist()  # per foot: linear (3), angular (3)
+        half = self._sole_half_length
+        worst = max(
+            math.hypot(*err[i : i + 3]) + half * math.hypot(*err[i + 3 : i + 6])
+            for i in range(0, len(err), 6)
+        )
+        return worst * dt
 
     # ---- one tick ------------------------------------------------------------------------
     def solve(self, targets: WholeBodyTargets, dt: float) -> IkResult:
@@ -264,7 +280,7 @@ class WholeBodyIK:
                 np.zeros((0, nv)), np.zeros(0), self._lb, self._ub,
             )  # fmt: skip
             v = sol2.x if sol2.solved else np.zeros(nv)
-        v = np.clip(v, self._lb, self._ub)  # solver tolerance only (≈1e-9)
+        v = np.minimum(np.maximum(v, self._lb), self._ub)  # solver tolerance only (≈1e-9)
         residual = self._foot_residual(j_feet, b_feet, v, dt)
         joint_v = v[self._joint_v]
         tol = 1e-6 * np.maximum(1.0, np.abs(high))

@@ -43,7 +43,7 @@ from hrpstop.errors import ConfigError, check_positive
 from hrpstop.robots import names
 from hrpstop.robots.measurement import Measurement
 from hrpstop.runs.loop import Observer
-from hrpstop.sim.sensing import convex_hull, signed_distance_to_polygon
+from hrpstop.sim.sensing import convex_hull, point_margin_in_polygon
 
 if TYPE_CHECKING:
     from hrpstop.runs.loop import Loop
@@ -179,7 +179,7 @@ class BalanceJudge(Observer):
         elif bearing.any():
             hull = convex_hull(corners[bearing][..., :2].reshape(-1, 2))
             if len(hull) >= 3:
-                margin = float(signed_distance_to_polygon(zmp[None], hull)[0])
+                margin = point_margin_in_polygon(zmp, hull)
             else:
                 margin = -math.inf
             self.min_margin = min(self.min_margin, margin)

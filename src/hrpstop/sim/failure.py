@@ -52,10 +52,11 @@ def floor_contact_reason(
     ncon = data.ncon
     if not ncon:
         return None
-    g1, g2 = data.contact.geom1[:ncon], data.contact.geom2[:ncon]
-    other = np.where(g1 == floor, g2, g1)
-    bad = ((g1 == floor) | (g2 == floor)) & ~np.isin(other, sole_geoms)
-    if bad.any():
-        geom = int(other[np.argmax(bad)])
-        return f"{model.geom(geom).name or geom} touched the floor"
+    soles = set(np.asarray(sole_geoms).tolist())
+    for g1, g2 in zip(
+        data.contact.geom1[:ncon].tolist(), data.contact.geom2[:ncon].tolist(), strict=True
+    ):  # a handful of contacts: plain Python beats array calls here
+        other = g2 if g1 == floor else g1 if g2 == floor else None
+        if other is not None and other not in soles:
+            return f"{model.geom(other).name or other} touched the floor"
     return None

@@ -18,6 +18,7 @@ Conventions:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -31,6 +32,7 @@ __all__ = [
     "FootMeasurement",
     "contact_cop_in_world",
     "convex_hull",
+    "point_margin_in_polygon",
     "signed_distance_to_polygon",
     "support_polygon_in_world",
     "zmp_on_plane",
@@ -271,6 +273,34 @@ def signed_distance_to_polygon(points: np.ndarray, polygon: np.ndarray) -> np.nd
     dist = np.linalg.norm(points[..., None, :] - nearest, axis=-1).min(axis=-1)
     inside = np.all(inward >= 0, axis=-1)
     return np.where(inside, inward.min(axis=-1), -dist)
+
+
+def point_margin_in_polygon(point: np.ndarray, polygon: np.ndarray) -> float:
+    """:func:`signed_distance_to_polygon` of one point (2,), in plain floats [m].
+
+    The same arithmetic in the same order (the results are equal to the bit); it
+    runs every control tick, where a dozen small array calls cost more than the sums.
+    """
+    x, y = float(point[0]), float(point[1])
+    corners = np.asarray(polygon, dtype=float).tolist()
+    if not corners:
+        return -math.inf
+    inside = True
+    inward_min = math.inf
+    dist_min = math.inf
+    for (ax, ay), (bx, by) in zip(corners, corners[1:] + corners[:1], strict=True):
+        ex, ey = bx - ax, by - ay
+        length = math.sqrt(ex * ex + ey * ey)
+        if not length > 0:
+            length = 1.0
+        rx, ry = x - ax, y - ay
+        inward = (ex * ry - ey * rx) / length
+        inside = inside and inward >= 0
+        inward_min = min(inward_min, inward)
+        t = min(max((rx * ex + ry * ey) / (length * length), 0.0), 1.0)
+        dx, dy = x - (ax + t * ex), y - (ay + t * ey)
+        dist_min = min(dist_min, math.sqrt(dx * dx + dy * dy))
+    return inward_min if inside else -dist_min
 
 
 def support_polygon_in_world(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:

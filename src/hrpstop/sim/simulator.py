@@ -19,9 +19,18 @@ from hrpstop.robots import loading
 from hrpstop.robots.description import RobotDescription
 from hrpstop.robots.measurement import Measurement
 from hrpstop.sim.failure import FallCriteria, floor_contact_reason
-from hrpstop.sim.sensing import FeetSensing, signed_distance_to_polygon
+from hrpstop.sim.sensing import FeetSensing, point_margin_in_polygon
 
 __all__ = ["Simulator"]
+
+
+def _cross(a: list[float], b: list[float]) -> tuple[float, float, float]:
+    """The cross product a × b on plain floats (the same sums as the array formula)."""
+    return (
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    )
 
 
 def _hull8(points: np.ndarray) -> np.ndarray:
@@ -127,8 +136,12 @@ class Simulator:
             "com_in_sensor": np.array(
                 [m.body_ipos[b] - m.site_pos[s] for b, s in zip(bodies, ft, strict=True)]
             ),
+            "com_in_sensor_list": [
+                (m.body_ipos[b] - m.site_pos[s]).tolist() for b, s in zip(bodies, ft, strict=True)
+            ],
             "gravity": float(np.linalg.norm(m.opt.gravity)),
             "sole_geom": sole_geom,
+            "sole_geom_list": sole_geom.tolist(),
             "corner_local": signs[None] * m.geom_size[sole_geom][:, None, :],  # (2, 4, 3)
             "floor": self.sensing.floor_geom,
             "wrench": np.zeros(6),
@@ -221,42 +234,33 @@ class Simulator:
         sensed_t = d.sensordata[f["torque_idx"]].reshape(2, 3)
         weight = f["foot_mass"][:, None] * (-f["gravity"]) * rot[:, 2, :]  # (2, 3) in site
         force_s = -sensed_f - weight
-        c = f["com_in_sensor"]
-        torque_s = -sensed_t - np.stack(
-            [c[:, 1] * weight[:, 2] - c[:, 2] * weight[:, 1],
-             c[:, 2] * weight[:, 0] - c[:, 0] * weight[:, 2],
-             c[:, 0] * weight[:, 1] - c[:, 1] * weight[:, 0]], axis=1,
-        )  # fmt: skip
+        # The cross products on plain floats: a handful of sums, cheaper than array calls.
+        torque_s = -sensed_t - np.array(
+            [_cross(c, w) for c, w in zip(f["com_in_sensor_list"], weight.tolist(), strict=True)]
+        )
         force_w = np.einsum("kij,kj->ki", rot, force_s)
         torque_w = np.einsum("kij,kj->ki", rot, torque_s)
-        pos = d.site_xpos[f["ft_site"]]
-        tau = torque_w + np.stack(
-            [pos[:, 1] * force_w[:, 2] - pos[:, 2] * force_w[:, 1],
-             pos[:, 2] * force_w[:, 0] - pos[:, 0] * force_w[:, 2],
-             pos[:, 0] * force_w[:, 1] - pos[:, 1] * force_w[:, 0]], axis=1,
-        )  # fmt: skip
-        z0 = d.site_xpos[f["sole_site"], 2]
-        fz = force_w[:, 2]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            zmp = np.stack(
-                [(z0 * force_w[:, 0] - tau[:, 1]) / fz, (tau[:, 0] + z0 * force_w[:, 1]) / fz],
-                axis=1,
-            )
-        zmp[fz <= 0] = np.nan
-        normal = np.zeros(2)
+        pos = d.site_xpos[f["ft_site"]].tolist()
+        z0 = d.site_xpos[f["sole_site"], 2].tolist()
+        zmp = np.full((2, 2), np.nan)
+        for k, (force, torque) in enumerate(zip(force_w.tolist(), torque_w.tolist(), strict=True)):
+            moment = _cross(pos[k], force)
+            tau_x, tau_y = torque[0] + moment[0], torque[1] + moment[1]
+            fz = force[2]
+            if fz > 0:
+                zmp[k] = ((z0[k] * force[0] - tau_y) / fz, (tau_x + z0[k] * force[1]) / fz)
+        normal = [0.0, 0.0]
         ncon = d.ncon
         if ncon:
-            g1 = d.contact.geom1[:ncon]
-            g2 = d.contact.geom2[:ncon]
-            floor = f["floor"]
-            wrench = f["wrench"]
-            on_floor1, on_floor2 = g1 == floor, g2 == floor
-            for k, sole in enumerate(f["sole_geom"]):
-                hits = np.flatnonzero((on_floor1 & (g2 == sole)) | (on_floor2 & (g1 == sole)))
-                for i in hits:
-                    mujoco.mj_contactForce(self.model, d, int(i), wrench)
-                    normal[k] += wrench[0]
-        contact = normal >= f["min_normal"]
+            floor, wrench, soles = f["floor"], f["wrench"], f["sole_geom_list"]
+            for i, (g1, g2) in enumerate(
+                zip(d.contact.geom1[:ncon].tolist(), d.contact.geom2[:ncon].tolist(), strict=True)
+            ):
+                other = g2 if g1 == floor else g1 if g2 == floor else None
+                if other in soles:
+                    mujoco.mj_contactForce(self.model, d, i, wrench)
+                    normal[soles.index(other)] += float(wrench[0])
+        contact = np.array(normal) >= f["min_normal"]
         grot = d.geom_xmat[f["sole_geom"]].reshape(2, 3, 3)
         corners = d.geom_xpos[f["sole_geom"]][:, None, :2] + np.einsum(
             "kij,knj->kni", grot[:, :2, :], f["corner_local"]
@@ -302,7 +306,7 @@ class Simulator:
         else:
             zmp = np.full(2, np.nan)
         if polygon.shape[0] >= 3 and np.all(np.isfinite(zmp)):
-            margin = float(signed_distance_to_polygon(zmp[None], polygon)[0])
+            margin = point_margin_in_polygon(zmp, polygon)
         else:
             margin = -np.inf if polygon.shape[0] < 3 else float("nan")
         base_pos = d.xpos[self._base_body].copy()
