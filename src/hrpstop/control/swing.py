@@ -13,6 +13,7 @@ velocity stay continuous at the switch.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -184,7 +185,7 @@ class FootTrajectory:
 
     def segment_at(self, t: float) -> Stance | MinJerkSwing | CubicSegment:
         """The segment in force at ``t``."""
-        i = int(np.searchsorted(self._starts, t, side="right")) - 1
+        i = bisect.bisect_right(self._starts, t) - 1
         return self._segments[i]
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -197,7 +198,7 @@ class FootTrajectory:
         A swing re-planned in the air (a cubic segment right after a swing) counts
         from the original lift-off.
         """
-        i = int(np.searchsorted(self._starts, t, side="right")) - 1
+        i = bisect.bisect_right(self._starts, t) - 1
         while i >= 0 and isinstance(self._segments[i], Stance):
             i -= 1
         if i < 0:

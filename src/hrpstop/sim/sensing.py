@@ -229,13 +229,16 @@ def contact_cop_in_world(
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull of 2-D points (n, 2), counter-clockwise, no repeated vertex (Andrew's chain)."""
-    pts = np.unique(np.asarray(points, dtype=float).reshape(-1, 2), axis=0)
-    if len(pts) < 3:
-        return pts
+    """Convex hull of 2-D points (n, 2), counter-clockwise, no repeated vertex (Andrew's chain).
 
-    def chain(seq: np.ndarray) -> list[np.ndarray]:
-        out: list[np.ndarray] = []
+    On tuples of floats: it runs every tick on the 8 corners of two soles.
+    """
+    pts = sorted(set(map(tuple, np.asarray(points, dtype=float).reshape(-1, 2).tolist())))
+    if len(pts) < 3:
+        return np.array(pts, dtype=float).reshape(-1, 2)
+
+    def chain(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        out: list[tuple[float, float]] = []
         for p in seq:
             while len(out) >= 2:
                 a, b = out[-2], out[-1]

@@ -19,7 +19,7 @@ from hrpstop.robots import loading
 from hrpstop.robots.description import RobotDescription
 from hrpstop.robots.measurement import Measurement
 from hrpstop.sim.failure import FallCriteria, floor_contact_reason
-from hrpstop.sim.sensing import FeetSensing, point_margin_in_polygon
+from hrpstop.sim.sensing import FeetSensing, convex_hull, point_margin_in_polygon
 
 __all__ = ["Simulator"]
 
@@ -31,31 +31,6 @@ def _cross(a: list[float], b: list[float]) -> tuple[float, float, float]:
         a[2] * b[0] - a[0] * b[2],
         a[0] * b[1] - a[1] * b[0],
     )
-
-
-def _hull8(points: np.ndarray) -> np.ndarray:
-    """Convex hull of a few 2-D points, counter-clockwise (Andrew's chain on tuples)."""
-    pts = sorted(set(map(tuple, points.tolist())))
-    if len(pts) < 3:
-        return np.array(pts)
-
-    def half(seq: list) -> list:
-        out: list = []
-        for p in seq:
-            while (
-                len(out) >= 2
-                and (
-                    (out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
-                    - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])
-                )
-                <= 1e-15
-            ):
-                out.pop()
-            out.append(p)
-        return out
-
-    lower, upper = half(pts), half(pts[::-1])
-    return np.array(lower[:-1] + upper[:-1])
 
 
 class Simulator:
@@ -291,7 +266,7 @@ class Simulator:
         d = self.data
         force_w, foot_zmp, contact, corners = self._feet_fast()
         if contact.all():
-            polygon = _hull8(corners.reshape(-1, 2))
+            polygon = convex_hull(corners.reshape(-1, 2))
         elif contact.any():
             polygon = corners[int(np.argmax(contact))]  # a box sole's corners are already CCW
         else:
