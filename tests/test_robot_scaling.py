@@ -36,14 +36,15 @@ def test_kairo_keeps_the_papers_vl_and_its_map_config():
     assert new.vl_2d == 0.10  # the previous method's V_L: twice kairo's, the paper's 0.10 m
 
 
-def test_a_6cm_wide_sole_gets_vl_25mm_and_its_own_cache_file():
+def test_a_6cm_wide_sole_gets_vl_22mm_and_its_own_cache_file():
     kairo = get_robot("kairo")
     narrow = dataclasses.replace(
         kairo, name="narrow", sole=SoleGeometry(length=0.2172, width=0.06, ankle_to_heel=0.059)
     )
-    assert narrow.default_vl == pytest.approx(0.025, abs=1e-12)
+    # HRP-2's share of the half-width (0.05 of 0.069 m), not the 0.054 m to its heel
+    assert narrow.default_vl == pytest.approx(0.05 * 0.03 / 0.069, abs=1e-12)
     cfg = TrialSpec(robot=narrow).map_config()
-    assert cfg.vl_x == cfg.vl_y == pytest.approx(0.025, abs=1e-12)
+    assert cfg.vl_x == cfg.vl_y == pytest.approx(0.05 * 0.03 / 0.069, abs=1e-12)
     assert config_key(cfg) != config_key(TrialSpec(robot=kairo).map_config())
     assert TrialSpec(robot=narrow).map_config(vl=0.04).vl_x == 0.04  # an explicit V_L wins
 
@@ -54,7 +55,7 @@ def test_the_previous_methods_vl_keeps_the_papers_ratio_unless_a_base_gives_it()
         kairo, name="narrow", sole=SoleGeometry(length=0.2172, width=0.06, ankle_to_heel=0.059)
     )
     spec = TrialSpec(robot=narrow)
-    assert spec.map_config().vl_2d == pytest.approx(0.05, abs=1e-12)  # 2 x 0.025 m
+    assert spec.map_config().vl_2d == pytest.approx(2 * narrow.default_vl, abs=1e-12)
     assert spec.map_config(vl=0.03).vl_2d == pytest.approx(0.06, abs=1e-12)
     base = MapConfig(grid=COARSE, vl_2d=0.08)
     assert spec.map_config(base=base).vl_2d == 0.08  # a given map config's own wins
@@ -165,3 +166,18 @@ def test_robot_file_on_a_dask_worker_in_another_directory(tmp_path, monkeypatch)
     (line,) = result["lines"]
     assert line["walk_fell"] is None
     assert line["results"]["finish-step"]["failed"] is not None
+
+
+def test_the_stabilizers_state_feedback_scales_with_the_sole():
+    from hrpstop.control.stabilizer import StabilizerGains, stabilizer_gains_for
+
+    kairo = get_robot("kairo")
+    assert stabilizer_gains_for(kairo) == StabilizerGains()  # kairo: the defaults, exactly
+    narrow = dataclasses.replace(
+        kairo, name="narrow", sole=SoleGeometry(length=0.2172, width=0.06, ankle_to_heel=0.059)
+    )
+    assert stabilizer_gains_for(narrow).state_feedback == pytest.approx(0.01 * 0.069 / 0.03)
+    wide = dataclasses.replace(kairo, sole=SoleGeometry(0.25, 0.2, 0.1))
+    assert stabilizer_gains_for(wide).state_feedback == 0.01  # wider than kairo's: kairo's
+    filed = dataclasses.replace(narrow, stabilizer_defaults=(("state_feedback", 0.015),))
+    assert stabilizer_gains_for(filed).state_feedback == 0.015  # a robot file's value wins

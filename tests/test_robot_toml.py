@@ -141,7 +141,8 @@ def test_sole_inferred_from_collision_spheres_with_offset(tmp_path):
     # The F/T site is above the sole point, so the ankle height is the sensor-to-sole distance.
     ft = data.site("left_ankle_ft").xpos
     np.testing.assert_allclose(ft[:2], sole[:2], atol=1e-9)
-    assert robot.default_vl == pytest.approx(0.025)  # half-width 0.03 less the 5 mm margin
+    # HRP-2's 0.05 m scaled by the half-width, 0.03 m of kairo's 0.069 m (5 mm margin: 0.025)
+    assert robot.default_vl == pytest.approx(0.05 * 0.03 / 0.069)
 
 
 def test_contact_parameters_reach_the_sole_geoms(tmp_path):
@@ -363,7 +364,7 @@ def test_example_g1_file_a_real_urdf_with_origin_less_joints():
     assert robot.mass == pytest.approx(33.34, abs=0.01)
     assert robot.sole.to_dict() == {"length": 0.17, "width": 0.06, "ankle_to_heel": 0.085}
     assert robot.ankle_height == pytest.approx(0.035, abs=1e-6)
-    assert robot.default_vl == pytest.approx(0.025)
+    assert robot.default_vl == pytest.approx(0.05 * 0.03 / 0.069)
     assert compare_engines(robot).max_frame_error < 1e-9
 
 

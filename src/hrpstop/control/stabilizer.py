@@ -31,7 +31,9 @@ when its gain is 0; gains in :class:`StabilizerGains`, reasons in
    over its support foot is taken out; with a leak.
 6. **State feedback** (in :class:`~hrpstop.control.walking.WalkingController`)
    pulls the pattern generator's cart state toward the measured CoM position and
-   (filtered) velocity by a fraction ``state_feedback`` per tick.
+   (filtered) velocity by a fraction ``state_feedback`` per tick. A robot's
+   default (:func:`stabilizer_gains_for`) scales it with the sole: the cart's
+   lag behind a drifting CoM must fit in the sole's half-width.
 
 Contact state comes from the F/T vertical forces with hysteresis
 (:class:`~hrpstop.control.contact.ContactHysteresis`), not from the simulator's
@@ -48,10 +50,16 @@ import numpy as np
 from hrpstop.constants import GRAVITY
 from hrpstop.control.contact import ContactHysteresis
 from hrpstop.errors import ConfigError, check_positive
-from hrpstop.robots.description import SoleGeometry
+from hrpstop.robots.description import RobotDescription, SoleGeometry
 from hrpstop.robots.measurement import Measurement
 
-__all__ = ["FootCorrection", "Stabilizer", "StabilizerGains", "base_roll_pitch"]
+__all__ = [
+    "FootCorrection",
+    "Stabilizer",
+    "StabilizerGains",
+    "base_roll_pitch",
+    "stabilizer_gains_for",
+]
 
 SIDES = ("left", "right")
 
@@ -123,6 +131,22 @@ def base_roll_pitch(quat_wxyz: np.ndarray) -> np.ndarray:
     zy = 2.0 * (y * z - w * x)
     zz = 1.0 - 2.0 * (x * x + y * y)
     return np.array([math.atan2(-zy, zz), math.atan2(zx, zz)])
+
+
+def stabilizer_gains_for(robot: RobotDescription) -> StabilizerGains:
+    """The stabilizer's gains for ``robot``: the defaults scaled to its sole, then its file's.
+
+    ``state_feedback`` is kairo's (0.01 per tick, a time constant of 0.5 s) divided
+    by :attr:`~hrpstop.robots.description.RobotDescription.sole_scale`. The cart
+    lags a CoM that drifts from the plan by the drift rate times that time
+    constant, and the lag has to fit in the sole: a sole of half kairo's
+    half-width gets half the time constant. kairo keeps 0.01, TALOS gets 0.0115,
+    Unitree G1's 6 cm sole 0.023 (with kairo's 0.01 the cart drifted 10 mm from
+    G1's CoM over a stop step and the ZMP sat on the sole's outer edge for
+    0.9 s; models/g1/NOTES.md). A robot file's ``[walking.stabilizer]`` wins.
+    """
+    scaled = {"state_feedback": StabilizerGains().state_feedback / robot.sole_scale}
+    return StabilizerGains(**{**scaled, **dict(robot.stabilizer_defaults)})
 
 
 class Stabilizer:

@@ -111,11 +111,11 @@ class WalkingController:
             self.momentum_ff.plan(self.generator, self.feet, plan.end_time)
         self.stabilizer = None
         if self.config.stabilizer:
-            from hrpstop.control.stabilizer import Stabilizer, StabilizerGains
+            from hrpstop.control.stabilizer import Stabilizer, stabilizer_gains_for
 
             stabilizer_gains = self.config.stabilizer_gains
-            if stabilizer_gains is None and robot.stabilizer_defaults:
-                stabilizer_gains = StabilizerGains(**dict(robot.stabilizer_defaults))
+            if stabilizer_gains is None:
+                stabilizer_gains = stabilizer_gains_for(robot)  # scaled to its sole, its file's
             self.stabilizer = Stabilizer(
                 robot.sole,
                 self.gains.params.omega,

@@ -20,12 +20,14 @@ from hrpstop.robots import names
 __all__ = [
     "HALF_SITTING_KEY",
     "HRP2_VL",
+    "REFERENCE_SOLE_HALF_WIDTH",
     "VELOCITY_LIMITS_NUMERIC",
     "VL_MARGIN",
     "GaitSuggestion",
     "RobotDescription",
     "ServoGains",
     "SoleGeometry",
+    "sole_scale",
 ]
 
 HALF_SITTING_KEY = "half_sitting"
@@ -34,6 +36,7 @@ VELOCITY_LIMITS_NUMERIC = "velocity_limits"
 """Name of the MJCF custom numeric holding joint velocity limits, actuator order [rad] / [s]."""
 HRP2_VL = 0.05  # [m] the paper's permissible ZMP error V_L for HRP-2's sole
 VL_MARGIN = 0.005  # [m] kept between V_L and the sole's nearest edge
+REFERENCE_SOLE_HALF_WIDTH = 0.069  # [m] kairo's (HRP-2's) sole, 0.138 m wide
 
 
 @dataclass(frozen=True)
@@ -99,6 +102,13 @@ class ServoGains:
 
     kp: float  # [N m] / [rad]
     kv: float  # [N m s] / [rad]
+
+
+def sole_scale(sole: SoleGeometry | None) -> float:
+    """The sole's half-width over kairo's, at most 1 (1 without a sole) [1]."""
+    if sole is None:
+        return 1.0
+    return min(1.0, 0.5 * sole.width / REFERENCE_SOLE_HALF_WIDTH)
 
 
 @dataclass(frozen=True)
@@ -221,15 +231,31 @@ class RobotDescription:
         return tuple(i for i, j in enumerate(self.joint_names) if j not in legs)
 
     @property
+    def sole_scale(self) -> float:
+        """The sole's half-width over kairo's (HRP-2's), at most 1 [1].
+
+        What the robot's defaults scale by: its suggested gait
+        (:func:`hrpstop.robots.loading.suggest_gait`), :attr:`default_vl` and the
+        stabilizer's state feedback
+        (:func:`hrpstop.control.stabilizer.stabilizer_gains_for`). kairo 1,
+        TALOS 0.87, a sole 6 cm wide 0.43.
+        """
+        return sole_scale(self.sole)
+
+    @property
     def default_vl(self) -> float:
         """Permissible ZMP error V_L for this sole [m].
 
-        The distance from the sole reference point to the sole's nearest edge,
-        less :data:`VL_MARGIN`, and at most the paper's :data:`HRP2_VL`: kairo
-        (nearest edge 0.059 m, the heel) keeps 0.05 m; a sole 6 cm wide gets
-        0.025 m.
+        HRP-2's V_L (0.05 m, :data:`HRP2_VL`) scaled by :attr:`sole_scale`, and at
+        most the distance from the sole reference point to the sole's nearest edge
+        less :data:`VL_MARGIN`. The plan then uses the same share of the sole's
+        half-width as on HRP-2 (72 %), and the rest is left for the real ZMP's
+        tracking error, which does not shrink with the sole (10-step walks: 18 mm
+        rms on kairo, 14-19 mm on G1). kairo keeps 0.05 m, TALOS gets 0.043 m, a
+        sole 6 cm wide 0.022 m (with only the 5 mm margin it was 0.025 m, and G1
+        fell from a stop commanded at the start of single support).
         """
-        return float(min(HRP2_VL, self.sole.nearest_edge - VL_MARGIN))
+        return float(min(HRP2_VL * self.sole_scale, self.sole.nearest_edge - VL_MARGIN))
 
     @property
     def map_tc_max(self) -> float:

@@ -22,6 +22,7 @@ from hrpstop.robots.description import (
     RobotDescription,
     ServoGains,
     SoleGeometry,
+    sole_scale,
 )
 from hrpstop.robots.mapping import JointMapping
 from hrpstop.robots.scene import build_scene
@@ -211,14 +212,6 @@ def describe_mjcf(
 SINGLE_SUPPORT_PER_TIME_CONSTANT = 2.85  # kairo (HRP-2) 0.8 s over its √(z_c / g) = 0.28 s
 STEP_LENGTH_PER_LEG = 0.24  # kairo (HRP-2) 0.2 m step over its 0.83 m from first leg joint to sole
 DOUBLE_SUPPORT = 0.1  # [s] kairo (HRP-2)
-REFERENCE_SOLE_HALF_WIDTH = 0.069  # [m] kairo's (HRP-2's) sole, 0.138 m wide
-
-
-def sole_scale(sole: SoleGeometry | None) -> float:
-    """The sole's half-width over kairo's, at most 1 (1 without a sole) [1]."""
-    if sole is None:
-        return 1.0
-    return min(1.0, 0.5 * sole.width / REFERENCE_SOLE_HALF_WIDTH)
 
 
 def suggest_gait(
