@@ -66,3 +66,24 @@ def test_stop_cli_bad_input_is_a_clear_error(capsys):
     assert "not both" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["stop", "--tc", "0.3", "--ending", "sideways"])
+
+
+def test_the_ending_takes_the_robots_gait_timings():
+    import dataclasses
+
+    from hrpstop.pattern.ending import StopEnding
+    from hrpstop.pattern.gait import WalkParams
+
+    paper = WalkParams()
+    assert StopEnding.for_walk(paper) == StopEnding()  # kairo and TALOS: the paper's ending
+    quick = dataclasses.replace(paper, single_support=0.5, double_support=0.2)
+    ending = StopEnding.of(None, quick)
+    assert (ending.kind, ending.double_support, ending.closing_single_support) == (
+        "close", 0.2, 0.5,
+    )  # fmt: skip
+    assert StopEnding.of("direct", quick).double_support == 0.2
+    assert StopEnding.of({"kind": "direct"}, quick).double_support == 0.1  # given: as given
+    assert StopEnding.of("close") == StopEnding()  # without a walk: the paper's
+    spec = TrialSpec(robot="kairo", ending="direct")
+    assert spec.ending == StopEnding(kind="direct")
+    assert spec.map_config().ending == StopEnding(kind="direct")

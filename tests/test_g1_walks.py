@@ -137,3 +137,32 @@ def test_g1_walks_4_steps_with_the_suggested_gait(tmp_path):
     summary = judge_walk(_g1_variant(tmp_path, "g1_suggested", drop=("gait",)), 4)
     assert not summary["failed"], summary["failure_reason"]
     assert summary["at_rest"]
+
+
+def _g1_stop(path: Path, tc: float, config: WalkingConfig | None = None) -> dict:
+    """The balance judge's summary of a map3d stop at ``tc`` on step 4 of G1's walk."""
+    from hrpstop.runs.spec import StopTrigger, TrialSpec
+    from hrpstop.runs.trial import run_trial
+
+    spec = TrialSpec(
+        robot=path, method="map3d", trigger=StopTrigger(tc=tc, step=4),
+        controller=WalkingConfig() if config is None else config,
+    )  # fmt: skip
+    return run_trial(spec).result.balance
+
+
+def test_g1_stops_at_single_support_start_on_the_sole_scaled_defaults(tmp_path):
+    """Without [walking]: the stabilizer's state feedback scaled by G1's sole (0.023 per tick).
+
+    Negative control: kairo's 0.01 per tick lets the cart lag 10 mm behind G1's
+    CoM over the stop step, and the ZMP sits on the sole's outer edge.
+    """
+    plain = _g1_variant(tmp_path, "g1_plain", drop=("walking.ik", "walking.stabilizer"))
+    assert get_robot(plain).default_vl == pytest.approx(0.05 * 0.03 / 0.069)
+    summary = _g1_stop(plain, 0.0)
+    assert not summary["failed"], summary["failure_reason"]
+    assert summary["min_support_margin"] > 0.003
+    kairos = WalkingConfig(stabilizer_gains=StabilizerGains(state_feedback=0.01))
+    unscaled = _g1_stop(plain, 0.0, kairos)
+    assert unscaled["failed"]
+    assert unscaled["edge_time"] > 0.3  # [s]

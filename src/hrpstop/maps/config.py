@@ -151,7 +151,8 @@ class MapConfig:
         if not isinstance(self.grid, GridSpec):
             raise ConfigError(f"grid must be GridSpec, got {type(self.grid)}")
         if not isinstance(self.ending, StopEnding):
-            object.__setattr__(self, "ending", StopEnding.of(self.ending))  # e.g. "direct"
+            # e.g. "direct", in this map's gait
+            object.__setattr__(self, "ending", StopEnding.of(self.ending, self.walk))
         for name in ("vl_x", "vl_y", "vl_2d"):
             check_positive(name, getattr(self, name))
         check_positive("periodic_tol", self.periodic_tol)
@@ -289,7 +290,9 @@ def gait_map_config(
         tc_max: Latest command time of the t_c grid [s] (None: the end of
             ``walk``'s single support). The 2-D map's landing ``ts1_2d`` is the
             original landing, the end of single support.
-        ending: The stop ending (None: ``base``'s).
+        ending: The stop ending (None: ``base``'s, or without a base the ``close``
+            ending in ``walk``'s timings, :meth:`StopEnding.for_walk`; a kind name
+            also takes ``walk``'s timings).
         base: Grid ranges and steps, ``vl_2d``, settling and ``periodic_tol``;
             its controller, walk, V_L, ``tc_max`` and ``ts1_2d`` are replaced.
         vl_2d: The previous method's V_L (the 2-D map of Fig. 4) [m]. None:
@@ -320,7 +323,7 @@ def gait_map_config(
         vl_2d=(PREVIOUS_VL_RATIO * vl if given is None else given.vl_2d)
         if vl_2d is None
         else vl_2d,
-        ending=base.ending if ending is None else StopEnding.of(ending),
+        ending=base.ending if ending is None and given is not None else StopEnding.of(ending, walk),
     )
 
 

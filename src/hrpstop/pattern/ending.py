@@ -12,6 +12,10 @@ with that ending.
 * ``close``: the ZMP transfers to the new foot in ``double_support``; the
   trailing foot then closes alongside it in ``closing_single_support``; the ZMP
   moves in ``double_support`` to the feet midpoint.
+
+Its timings are the robot's gait (:meth:`StopEnding.for_walk`: the gait's double
+support, and its single support for the closing step) wherever a walk is known;
+the paper's (0.1 s, 0.8 s) otherwise. For kairo and TALOS the two are the same.
 * ``direct``: the ZMP goes from the support foot straight to the feet midpoint
   in ``double_support`` after landing; the feet stay where they are.
 """
@@ -47,13 +51,34 @@ class StopEnding:
             check_positive(name, getattr(self, name))
 
     @classmethod
-    def of(cls, value: StopEnding | str | dict[str, Any] | None) -> StopEnding:
-        """``value`` as a :class:`StopEnding`: itself, a kind name, a dict of fields, or None."""
+    def for_walk(cls, walk: Any, kind: str = "close") -> StopEnding:
+        """The ending of ``kind`` in the gait of ``walk`` (a ``WalkParams``).
+
+        Its double supports are the gait's, and so is its closing step's single
+        support: a robot whose gait has a 0.5 s single support is not asked to hold
+        one foot for the paper's 0.8 s at the end of every stop. With the paper's
+        gait (kairo, TALOS) this is the default ending, field by field.
+        """
+        return cls(
+            kind=kind,
+            double_support=float(walk.double_support),
+            closing_single_support=float(walk.single_support),
+        )
+
+    @classmethod
+    def of(cls, value: StopEnding | str | dict[str, Any] | None, walk: Any = None) -> StopEnding:
+        """``value`` as a :class:`StopEnding`: itself, a kind name, a dict of fields, or None.
+
+        A kind name or None takes its timings from ``walk`` when one is given
+        (:meth:`for_walk`), else the paper's; a dict's missing fields are the paper's.
+        """
         if value is None:
-            return cls()
+            return cls() if walk is None else cls.for_walk(walk)
         if isinstance(value, StopEnding):
             return value
         if isinstance(value, str):
+            if walk is not None and value in ENDING_KINDS:
+                return cls.for_walk(walk, value)
             return cls(kind=value)
         if isinstance(value, dict):
             known = {f.name for f in dataclasses.fields(cls)}

@@ -117,7 +117,7 @@ class TrialSpec:
         if self.n_steps < 0:
             raise ConfigError(f"n_steps={self.n_steps}; valid: >= 0")
         if self.ending is not None and not isinstance(self.ending, StopEnding):
-            object.__setattr__(self, "ending", StopEnding.of(self.ending))
+            object.__setattr__(self, "ending", StopEnding.of(self.ending, self.walk))
         obstacle = self.trigger is not None and self.trigger.obstacle is not None
         d = self.disturbance
         if obstacle and d is not None and d.changes_model:

@@ -111,7 +111,7 @@ class StopMethod(ABC):
     def __init__(self, context: MethodContext) -> None:
         self.context = context
         #: The ending the chosen step is followed by: what the criteria assumed.
-        self.ending = StopEnding.of(context.ending)
+        self.ending = StopEnding.of(context.ending, context.walk)
 
     @abstractmethod
     def choose(

@@ -17,7 +17,6 @@ import numpy as np
 
 from hrpstop.errors import ConfigError
 from hrpstop.maps.config import MapConfig, gait_map_config
-from hrpstop.pattern.ending import StopEnding
 from hrpstop.stopping.methods import MethodContext, StepChoice, StopMethod, register_method
 
 MIN_LEAD = 0.1  # [s] earliest landing after the command a decision may ask for (the
@@ -87,9 +86,7 @@ def map_config(context: MethodContext) -> MapConfig:
         ConfigError: ``context.map_config`` is for another controller or walk.
     """
     if context.map_config is None:
-        return gait_map_config(
-            context.controller_params, context.walk, ending=StopEnding.of(context.ending)
-        )
+        return gait_map_config(context.controller_params, context.walk, ending=context.ending)
     cfg = context.map_config
     if not isinstance(cfg, MapConfig):
         raise ConfigError(f"MethodContext.map_config must be a MapConfig, got {type(cfg)}")
