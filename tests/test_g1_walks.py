@@ -121,7 +121,7 @@ def test_g1_walks_4_steps_from_its_file():
 
 
 def test_g1_walks_on_the_defaults_with_the_momentum_feedforward_and_falls_without(tmp_path):
-    # Without its walking tables (angular momentum free, kairo's stabilizer gains),
+    # Without its walking tables (angular momentum free, the sole-scaled stabilizer gains),
     # the swing leg's dL/dt is what tipped G1 over: the feed-forward that puts it
     # into the CoM (on by default) makes the same file walk; without it, it fails.
     plain = _g1_variant(tmp_path, "g1_plain", drop=("walking.ik", "walking.stabilizer"))
@@ -130,7 +130,9 @@ def test_g1_walks_on_the_defaults_with_the_momentum_feedforward_and_falls_withou
     assert summary["min_support_margin"] > 0.005
     without = judge_walk(plain, 4, config=WalkingConfig(momentum_feedforward=False))
     assert without["failed"]
-    assert without["edge_time"] > 0.5  # [s] on its edges (10 steps: it falls)
+    # [s] on its edges: 0.38 s with the sole-scaled state feedback (1.3 s with kairo's);
+    # the rule allows 0.05 s
+    assert without["edge_time"] > 0.2
 
 
 def test_g1_walks_4_steps_with_the_suggested_gait(tmp_path):
