@@ -57,7 +57,8 @@ prefixed with ``example-robot-data:`` / ``hrpstop:`` (see
 
 The ``[walking]`` tables are used when the walking configuration gives no IK
 or stabilizer gains (a caller's explicit gains win); a robot without them gets
-the controller's defaults.
+the controller's defaults, scaled to its sole where they depend on it
+(:func:`hrpstop.control.stabilizer.stabilizer_gains_for`).
 
 Unknown keys are errors (a typo must not be silently ignored).
 """

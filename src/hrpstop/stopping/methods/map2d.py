@@ -7,7 +7,7 @@ permissible error of Fig. 4, ``MapConfig.vl_2d`` (the map's ``lo_2d``/``hi_2d``)
 On HRP-2 that V_L is 0.10 m, twice the 3-D map's 0.05 m. For another robot the
 V_L comes from :meth:`hrpstop.runs.spec.TrialSpec.map_config`: twice the robot's
 V_L (:data:`hrpstop.maps.config.PREVIOUS_VL_RATIO`, the paper's ratio), so kairo
-(V_L 0.05 m) keeps 0.10 m and a 6 cm sole (V_L 0.025 m) gets 0.05 m; the choice
+(V_L 0.05 m) keeps 0.10 m and a 6 cm sole (V_L 0.022 m) gets 0.043 m; the choice
 keeps the two methods as far apart as the paper had them, where a fixed 0.10 m
 would exceed a small sole itself. The decision's ``details["vl"]`` is the V_L used.
 
