@@ -55,6 +55,9 @@ def test_robot_list_and_info_json(capsys: pytest.CaptureFixture[str]):
         for key in ("mass", "height", "com_height"):
             assert info[key] > 0
         assert set(info["sole"]) == {"length", "width", "ankle_to_heel"}
+        robot = get_robot(name)  # the defaults scaled to the sole are printed too
+        assert info["sole_scale"] == robot.sole_scale and info["default_vl"] == robot.default_vl
+        assert info["state_feedback"] == pytest.approx(0.01 / robot.sole_scale)
 
 
 def test_robot_info_unknown_name_lists_robots(capsys: pytest.CaptureFixture[str]):

@@ -43,7 +43,9 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def robot_info(robot: Any) -> dict[str, Any]:
-    """The facts ``robot info`` prints about a description."""
+    """The facts ``robot info`` prints about a description (and the defaults scaled to it)."""
+    from hrpstop.control.stabilizer import stabilizer_gains_for
+
     return {
         "name": robot.name,
         "title": robot.title,
@@ -54,7 +56,9 @@ def robot_info(robot: Any) -> dict[str, Any]:
         "base_height": robot.base_height,  # [m]
         "ankle_height": robot.ankle_height,  # [m]
         "sole": robot.sole.to_dict(),  # [m]
+        "sole_scale": robot.sole_scale,  # [1] half-width over kairo's, at most 1
         "default_vl": robot.default_vl,  # [m]
+        "state_feedback": stabilizer_gains_for(robot).state_feedback,  # [1] per tick
         "gait": {
             "step_length": robot.gait.step_length,
             "single_support": robot.gait.single_support,
