@@ -186,7 +186,10 @@ class WholeBodyIK:
 
     # ---- task pieces ---------------------------------------------------------------------
     def _feet_task(self, targets: WholeBodyTargets) -> tuple[np.ndarray, np.ndarray]:
-        """Rows (6 n_feet, nv) and right-hand side of the foot velocity task."""
+        """Rows (6 n_feet, nv) and right-hand side of the foot velocity task.
+
+        The arrays are buffers of this IK, overwritten by the next call.
+        """
         k_f = self.gains.foot
         n = len(targets.feet)
         jac, rhs = self._feet_buffers.get(n) or self._feet_buffers.setdefault(
