@@ -168,3 +168,10 @@ def test_g1_stops_at_single_support_start_on_the_sole_scaled_defaults(tmp_path):
     unscaled = _g1_stop(plain, 0.0, kairos)
     assert unscaled["failed"]
     assert unscaled["edge_time"] > 0.3  # [s]
+
+
+def test_the_shipped_plain_file_is_the_robot_alone():
+    plain = get_robot(G1_FILE.with_name("g1_plain.toml"))
+    assert plain.ik_defaults == () and plain.stabilizer_defaults == ()
+    assert plain.gait.single_support == pytest.approx(0.525)  # suggested, not the file's 0.5
+    assert plain.default_vl == pytest.approx(0.05 * 0.03 / 0.069)
