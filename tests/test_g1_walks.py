@@ -1,11 +1,11 @@
 """A light robot with narrow feet walks from its TOML file alone (issue 14, item 5).
 
 Unitree G1 (example-robot-data, 33 kg, soles 0.17 x 0.06 m): the gait the
-package suggests from its legs *and its sole*, and the walking controller's
-defaults its file carries (``[walking.ik]``, ``[walking.stabilizer]``). The
-MuJoCo runs have a negative control: the same file without ``[walking]`` (the
-controller's HRP-2 defaults, the IK leaving the angular momentum free) falls.
-Measurements and reasons: models/g1/NOTES.md.
+package suggests from its legs *and its sole*, the defaults scaled by the sole,
+and the ``[walking]`` tables a robot file may carry (tested on a copy of G1's
+file with them added). The MuJoCo runs have negative controls (without the
+momentum feed-forward; with kairo's unscaled state feedback). Measurements and
+reasons: models/g1/NOTES.md.
 """
 
 from __future__ import annotations
@@ -29,6 +29,10 @@ from hrpstop.runs.judge import judge_walk
 from hrpstop.runs.walk import walk_params_for
 
 G1_FILE = Path(__file__).resolve().parents[1] / "models" / "g1" / "g1.toml"
+# A robot file's [walking] tables, added to copies of G1's file (which has none).
+WALKING_TABLES = (
+    "[walking.ik]\nfree_angular_momentum = false\n[walking.stabilizer]\nstate_feedback = 0.03\n"
+)
 
 
 def _g1_variant(tmp_path: Path, name: str, drop: tuple[str, ...] = (), add: str = "") -> Path:
@@ -55,8 +59,8 @@ def test_walking_keys_are_fields_of_the_gains():
         assert stab[key] is kind, key
 
 
-def test_walking_tables_reach_the_controller_and_an_explicit_config_wins():
-    robot = get_robot(G1_FILE)
+def test_walking_tables_reach_the_controller_and_an_explicit_config_wins(tmp_path):
+    robot = get_robot(_g1_variant(tmp_path, "g1_tables", add=WALKING_TABLES))
     assert robot.ik_defaults == (("free_angular_momentum", False),)
     assert robot.stabilizer_defaults == (("state_feedback", 0.03),)
     model = loading.pinocchio_model(robot)
@@ -76,14 +80,13 @@ def test_walking_tables_reach_the_controller_and_an_explicit_config_wins():
 
 
 def test_walking_table_errors(tmp_path):
+    tables = _g1_variant(tmp_path, "g1_tables", add=WALKING_TABLES).read_text()
     bad = tmp_path / "g1_typo.toml"
-    bad.write_text(G1_FILE.read_text().replace("state_feedback = 0.03", "state_feedbak = 0.03"))
+    bad.write_text(tables.replace("state_feedback = 0.03", "state_feedbak = 0.03"))
     with pytest.raises(RobotError, match="state_feedbak"):
         get_robot(bad)
     bad = tmp_path / "g1_bool.toml"
-    bad.write_text(
-        G1_FILE.read_text().replace("free_angular_momentum = false", "free_angular_momentum = 0")
-    )
+    bad.write_text(tables.replace("free_angular_momentum = false", "free_angular_momentum = 0"))
     with pytest.raises(RobotError, match="true or false"):
         get_robot(bad)
 
