@@ -13,8 +13,9 @@ import numpy as np
 
 from hrpstop.control.qp import QP_BACKENDS
 from hrpstop.errors import ConfigError, check_finite, check_positive
+from hrpstop.robots.description import RobotDescription
 
-__all__ = ["IK_SOLVERS", "FootTarget", "IkGains", "IkResult", "WholeBodyTargets"]
+__all__ = ["IK_SOLVERS", "FootTarget", "IkGains", "IkResult", "WholeBodyTargets", "ik_gains_for"]
 
 IK_SOLVERS = ("qp", "pinv")
 _MOMENTUM_AXES = ("Px", "Py", "Pz", "Lx", "Ly", "Lz")
@@ -134,3 +135,8 @@ class IkResult:
     # displacement error plus half the sole length times its rotation error, over dt.
     foot_task_residual: float = 0.0
     feet_relaxed: bool = False  # the hard QP was infeasible; the feet were a weighted cost
+
+
+def ik_gains_for(robot: RobotDescription) -> IkGains:
+    """The IK gains for ``robot``: the defaults, with its file's ``[walking.ik]`` (if any)."""
+    return IkGains(**dict(robot.ik_defaults))

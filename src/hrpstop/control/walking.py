@@ -19,7 +19,13 @@ import pinocchio as pin
 from hrpstop.control.contact import ContactHysteresis
 from hrpstop.control.deflection import DeflectionCompensation
 from hrpstop.control.estimation import KinematicInertialEstimator
-from hrpstop.control.ik_interface import FootTarget, IkGains, IkResult, WholeBodyTargets
+from hrpstop.control.ik_interface import (
+    FootTarget,
+    IkGains,
+    IkResult,
+    WholeBodyTargets,
+    ik_gains_for,
+)
 from hrpstop.control.landing import LandingCompensation, TouchdownTiming
 from hrpstop.control.swing import CubicSegment, FootTrajectory
 from hrpstop.control.swing import pose4 as _pose4
@@ -74,8 +80,8 @@ class WalkingController:
         self.config = WalkingConfig() if config is None else config
         if ik_gains is None:
             ik_gains = self.config.ik_gains  # type: ignore[assignment]
-        if ik_gains is None and robot.ik_defaults:
-            ik_gains = IkGains(**dict(robot.ik_defaults))  # the robot's (its file's [walking.ik])
+        if ik_gains is None:
+            ik_gains = ik_gains_for(robot)  # the robot's (its file's [walking.ik])
         self.ik = WholeBodyIK(robot, model, half_sitting_configuration(robot, model), ik_gains)
         self.plan = plan
         self.dt = self.config.control_dt

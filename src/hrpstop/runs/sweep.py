@@ -31,7 +31,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from typing import Any
 
-from hrpstop.control.ik_interface import IkGains
+from hrpstop.control.ik_interface import IkGains, ik_gains_for
 from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.errors import ConfigError
 from hrpstop.robots.registry import robot_reference
@@ -241,4 +241,4 @@ def _ik_gains(controller: WalkingConfig, robot: Any) -> IkGains:
     """The IK gains the trials ran with: the configuration's, else the robot's defaults."""
     if isinstance(controller.ik_gains, IkGains):
         return controller.ik_gains
-    return IkGains(**dict(robot.ik_defaults or {}))
+    return ik_gains_for(robot)

@@ -108,10 +108,7 @@ class Simulator:
             "force_idx": np.concatenate([np.arange(a, a + 3) for a in f_adr]),
             "torque_idx": np.concatenate([np.arange(a, a + 3) for a in t_adr]),
             "foot_mass": np.array([m.body_subtreemass[b] for b in bodies]),
-            "com_in_sensor": np.array(
-                [m.body_ipos[b] - m.site_pos[s] for b, s in zip(bodies, ft, strict=True)]
-            ),
-            "com_in_sensor_list": [
+            "com_in_sensor": [  # per foot, plain floats (see _feet_fast)
                 (m.body_ipos[b] - m.site_pos[s]).tolist() for b, s in zip(bodies, ft, strict=True)
             ],
             "gravity": float(np.linalg.norm(m.opt.gravity)),
@@ -211,7 +208,7 @@ class Simulator:
         force_s = -sensed_f - weight
         # The cross products on plain floats: a handful of sums, cheaper than array calls.
         torque_s = -sensed_t - np.array(
-            [_cross(c, w) for c, w in zip(f["com_in_sensor_list"], weight.tolist(), strict=True)]
+            [_cross(c, w) for c, w in zip(f["com_in_sensor"], weight.tolist(), strict=True)]
         )
         force_w = np.einsum("kij,kj->ki", rot, force_s)
         torque_w = np.einsum("kij,kj->ki", rot, torque_s)
