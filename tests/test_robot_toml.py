@@ -291,7 +291,12 @@ def test_loader_attaches_feet_to_a_moving_body(tmp_path):
     assert model.body_dofnum[model.body("left_foot").parentid] > 0  # parent moves
 
 
-def test_register_robot_and_descriptions_are_accepted(tmp_path):
+def test_register_robot_and_descriptions_are_accepted(tmp_path, monkeypatch):
+    from hrpstop.robots import registry
+
+    # Registered for this test only: other tests list the robots (pytest-xdist runs
+    # them in any order in the same worker).
+    monkeypatch.setattr(registry, "_FACTORIES", dict(registry._FACTORIES))
     path = write_biped(tmp_path, name="biped_reg")
     register_robot("biped-registered", path)
     assert "biped-registered" in list_robots()
@@ -382,3 +387,96 @@ def test_mjcf_robot_file_in_hrpstop_conventions(tmp_path):
     assert robot.joint_names == kairo.joint_names and robot.mass == kairo.mass
     assert robot.gait.single_support == 0.7 and robot.map_tc_max == 0.7
     assert robot.leg_joint_names == kairo.leg_joint_names
+
+
+def _icub_like_biped(folder: Path, *, sole_joint: str = "fixed", sole_z: str = "0.055") -> Path:
+    """The biped with iCub's conventions: a base link looking backwards (the legs'
+    frames turned by π under it), foot links with z down, and separate sole links
+    (origin on the sole bottom, x forward, z up) 0.03 m behind the ankle."""
+    urdf = biped_urdf()
+    for side in ("l", "r"):
+        # Foot link z down: the ankle roll's child turned by π about x.
+        urdf = urdf.replace(
+            f'<joint name="{side}_ankle_roll" type="revolute"><origin xyz="0 0 0" rpy="0 0 0"/>',
+            f'<joint name="{side}_ankle_roll" type="revolute">'
+            f'<origin xyz="0 0 0" rpy="{np.pi} 0 0"/>',
+        )
+    urdf = urdf.replace(f"{SOLE_SPHERES}</link>", "</link>")  # mesh-free, sphere-free feet
+    sole_parts = "".join(
+        _link(f"{side}_sole", 0.0)
+        + f'<joint name="{side}_sole_joint" type="{sole_joint}">'
+        f'<origin xyz="-0.03 0 {sole_z}" rpy="{np.pi} 0 0"/><parent link="{side}_foot"/>'
+        f'<child link="{side}_sole"/>'
+        + ('<axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="10" velocity="1"/>'
+           if sole_joint == "revolute" else "")
+        + "</joint>"
+        for side in ("l", "r")
+    )  # fmt: skip
+    # A root link looking backwards: the pelvis (and everything) turned by π under it.
+    root = _link("root", 0.5) + _joint("turn", "root", "pelvis", kind="fixed").replace(
+        'rpy="0 0 0"', f'rpy="0 0 {np.pi}"'
+    )
+    urdf = urdf.replace('<robot name="biped">', f'<robot name="biped">{root}{sole_parts}')
+    (folder / "biped.urdf").write_text(urdf)
+    toml = BIPED_TOML.format(
+        name="backwards", sole="length = 0.14\nwidth = 0.06\nankle_to_heel = 0.04"
+    )
+    toml = toml.replace('base_link = "pelvis"', 'base_link = "root"').replace(
+        'ankle_links = ["l_foot", "r_foot"]',
+        'ankle_links = ["l_foot", "r_foot"]\nsole_links = ["l_sole", "r_sole"]',
+    )
+    path = folder / "backwards.toml"
+    path.write_text(toml)
+    return path
+
+
+def test_sole_links_and_a_base_link_looking_backwards(tmp_path):
+    """iCub's conventions (models/icub): the feet take the sole links' axes and the
+    ankle height and offset they imply, and the base is turned to face the soles."""
+    robot = get_robot(_icub_like_biped(tmp_path))  # compare_engines passes inside
+    assert robot.ankle_height == pytest.approx(0.055)
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    mujoco.mj_kinematics(model, data)
+    for site, ankle, y_sign in (
+        ("left_sole", "l_foot", 1),
+        ("right_sole", "r_foot", -1),
+    ):
+        sole = data.site(site)
+        # The left foot is on the left of a robot facing +x, and its sole frame is flat
+        # and points along +x.
+        assert y_sign * sole.xpos[1] > 0.05
+        np.testing.assert_allclose(sole.xmat.reshape(3, 3), np.eye(3), atol=1e-9)
+        # The sole site is the sole link's origin: 0.03 m behind the ankle, on the floor.
+        ankle_pos = data.body(ankle).xpos
+        assert sole.xpos[0] - ankle_pos[0] == pytest.approx(-0.03, abs=1e-9)
+        assert ankle_pos[2] - sole.xpos[2] == pytest.approx(0.055, abs=1e-9)
+        assert sole.xpos[2] == pytest.approx(0.0, abs=1e-6)
+    # The base body's axes face forward; the URDF's root link is turned by π under it.
+    base = data.body("root").xmat.reshape(3, 3)
+    np.testing.assert_allclose(base, np.eye(3), atol=1e-9)
+    turned = data.body("root_urdf").xmat.reshape(3, 3)
+    np.testing.assert_allclose(turned, np.diag([-1.0, -1.0, 1.0]), atol=1e-9)
+    # The walking controller's suggestion sees a normal biped: soles 0.16 m apart.
+    assert robot.gait.step_width == pytest.approx(0.16)
+
+
+def test_sole_links_must_be_welded_below_the_ankle(tmp_path):
+    with pytest.raises(
+        RobotError, match=r"must be welded.*'l_sole_joint' between them is 'revolute'"
+    ):
+        get_robot(_icub_like_biped(tmp_path, sole_joint="revolute"))
+    with pytest.raises(RobotError, match="z must point up from the sole bottom"):
+        get_robot(_icub_like_biped(tmp_path, sole_z="-0.055"))
+
+
+def test_sole_links_imply_the_ankle_height_and_offset(tmp_path):
+    path = _icub_like_biped(tmp_path)
+    path.write_text(
+        path.read_text().replace(
+            "ankle_to_heel = 0.04", "ankle_to_heel = 0.04\nankle_height = 0.05"
+        )
+    )
+    with pytest.raises(RobotError, match=r"\['ankle_height'\] come from sole_links"):
+        get_robot(path)

@@ -140,13 +140,16 @@ def compare_models(
     mj_data = mujoco.MjData(mj_model)
     pin_data = pin_model.createData()
     pairs: list[tuple[str, str, int, int]] = []  # (name, kind, mujoco id, pinocchio frame id)
-    for kind, count, obj in (
-        ("body", mj_model.nbody, mj_model.body),
-        ("site", mj_model.nsite, mj_model.site),
+    for kind, count, obj, frame_type in (
+        ("body", mj_model.nbody, mj_model.body, pin.FrameType.BODY),
+        ("site", mj_model.nsite, mj_model.site, pin.FrameType.OP_FRAME),
     ):
         for i in range(count):
             name = obj(i).name
-            if name and pin_model.existFrame(name):
+            # By type: a body may share its name with a joint (a base link "root").
+            if name and pin_model.existFrame(name, frame_type):
+                pairs.append((name, kind, i, pin_model.getFrameId(name, frame_type)))
+            elif name and pin_model.existFrame(name):
                 pairs.append((name, kind, i, pin_model.getFrameId(name)))
     mass_mj = float(mj_model.body_subtreemass[0])
     mass_pin = float(sum(inertia.mass for inertia in pin_model.inertias))

@@ -292,6 +292,11 @@ def add_sensors(spec: mujoco.MjSpec) -> None:
     )
 
 
+# [m] the half-sitting soles may differ this much in height (an SRDF's rounded
+# angles: iCub's differ by 0.8 µm); the left one is put on the floor.
+SOLE_HEIGHT_TOLERANCE = 1e-4
+
+
 def finish_robot(spec: mujoco.MjSpec, joints: Sequence[JointSpec]) -> mujoco.MjSpec:
     """Add the sensors, velocity limits and half-sitting keyframe; check the result.
 
@@ -319,8 +324,11 @@ def finish_robot(spec: mujoco.MjSpec, joints: Sequence[JointSpec]) -> mujoco.MjS
         data.qpos[model.jnt_qposadr[model.joint(joint.name).id]] = joint.half_sitting
     mujoco.mj_kinematics(model, data)
     sole_z = [data.site(foot.sole_site).xpos[2] for foot in names.FEET]
-    if abs(sole_z[0] - sole_z[1]) > 1e-9:
-        raise RobotError(f"half-sitting soles at different heights {sole_z}")
+    if abs(sole_z[0] - sole_z[1]) > SOLE_HEIGHT_TOLERANCE:
+        raise RobotError(
+            f"half-sitting soles at different heights {[float(z) for z in sole_z]} m "
+            f"(more than {SOLE_HEIGHT_TOLERANCE} m apart): the half-sitting must be symmetric"
+        )
     qpos = data.qpos.copy()
     qpos[2] -= sole_z[0]
     spec.add_key(

@@ -12,6 +12,9 @@ prefixed with ``example-robot-data:`` / ``hrpstop:`` (see
     base_link = "base_link"
     torso_link = "torso_2_link"
     ankle_links = ["leg_left_6_link", "leg_right_6_link"]  # after the ankle-roll joints
+    # sole_links = ["l_sole", "r_sole"]  # optional: frames welded below the ankle links
+    #   with the origin on the sole bottom, x forward, z up (iCub's); the sole's
+    #   ankle_height and offset then come from them
     head_link = "head_2_link"           # optional: gets a fall sphere
     head_sphere = [0.0, 0.0, 0.1, 0.12]  # x, y, z, radius in the head link [m]
     imu_position = [0.0, 0.0, 0.0]      # in the base link [m]
@@ -101,7 +104,7 @@ __all__ = [
 ]
 
 _TOP_KEYS = {
-    "name", "title", "urdf", "mjcf", "srdf", "base_link", "torso_link", "ankle_links",
+    "name", "title", "urdf", "mjcf", "srdf", "base_link", "torso_link", "ankle_links", "sole_links",
     "head_link", "head_sphere", "imu_position", "base_height", "sole", "half_sitting",
     "locked_joints", "servo", "contact", "fall_links", "gait", "walking",
 }  # fmt: skip
@@ -164,7 +167,16 @@ def robot_file_config(path: Path | str) -> HumanoidUrdfConfig:
             f"robot file {path}: ankle_links must be [left, right] link names, got {ankles!r}"
         )
     ankles = (ankles[0], ankles[1])
-    sole, ankle_height, offset = read_sole(path, data, urdf, ankles[0])
+    soles = data.get("sole_links")
+    if soles is not None:
+        if not (
+            isinstance(soles, list) and len(soles) == 2 and all(isinstance(a, str) for a in soles)
+        ):
+            raise RobotError(
+                f"robot file {path}: sole_links must be [left, right] link names, got {soles!r}"
+            )
+        soles = (soles[0], soles[1])
+    sole, ankle_height, offset = read_sole(path, data, urdf, ankles, soles)
     locked = {
         k: number_of(path, f"locked_joints.{k}", v)
         for k, v in data.get("locked_joints", {}).items()
@@ -180,7 +192,7 @@ def robot_file_config(path: Path | str) -> HumanoidUrdfConfig:
             name=name, urdf_path=urdf, base_link=base, ankle_links=ankles,
             ankle_height=ankle_height, sole=sole, half_sitting=half_sitting,
             locked_joints=locked, head_link=data.get("head_link"),
-            fall_links={k: 0.0 for k in data.get("fall_links", {})},
+            fall_links={k: 0.0 for k in data.get("fall_links", {})}, sole_links=soles,
         ),
     )  # fmt: skip
     classes, per_joint, armature = read_servo(path, data, urdf, base, ankles, srdf)
@@ -215,6 +227,7 @@ def robot_file_config(path: Path | str) -> HumanoidUrdfConfig:
         base_height=number_of(path, "base_height", data.get("base_height", 1.0)),
         sole_offset=offset,  # type: ignore[arg-type]
         contact=contact,
+        sole_links=soles,
     )
 
 
@@ -244,6 +257,11 @@ def load_robot_file(path: Path | str, directory: Path | str | None = None) -> Ro
         sole = config.sole
     else:
         mjcf = resolve_data_path(string_of(path, data, "mjcf"), path.parent, f"robot file {path}")
+        if "sole_links" in data:
+            raise RobotError(
+                f"robot file {path}: sole_links applies to URDF robots; an MJCF robot "
+                "places its sole site itself"
+            )
         sole, _, offset = read_sole(path, data, None, None)
         if any(offset):
             raise RobotError(

@@ -64,17 +64,40 @@ def string_of(path: Path, data: Mapping[str, Any], key: str) -> str:
     return value
 
 
-def read_sole(path: Path, data: Mapping[str, Any], urdf: Path | None, ankle_link: str | None):
-    """The ``[sole]`` table: geometry, ankle height [m] and offset [m] (or inferred)."""
+def read_sole(
+    path: Path,
+    data: Mapping[str, Any],
+    urdf: Path | None,
+    ankle_links: tuple[str, str] | None,
+    sole_links: tuple[str, str] | None = None,
+):
+    """The ``[sole]`` table: geometry, ankle height [m] and offset [m] (or inferred).
+
+    With ``sole_links`` the ankle height and the offset are those of the sole
+    frames from their ankles (:func:`hrpstop.robots.urdf_reading.sole_frame_from_ankle`),
+    the same for both feet.
+    """
     sole = data.get("sole", {})
     if sole.get("infer", False):
-        if urdf is None or ankle_link is None:
+        if urdf is None or ankle_links is None:
             raise RobotError(f"robot file {path}: [sole] infer needs a URDF")
+        if sole_links is not None:
+            raise RobotError(
+                f"robot file {path}: [sole] infer reads the ankle links' collision "
+                "primitives; with sole_links give length, width and ankle_to_heel"
+            )
         from hrpstop.robots.urdf_reading import infer_sole
 
-        geometry, ankle_height, offset = infer_sole(urdf, ankle_link)
+        geometry, ankle_height, offset = infer_sole(urdf, ankle_links[0])
         return geometry, ankle_height, offset
-    missing = [k for k in ("length", "width", "ankle_to_heel", "ankle_height") if k not in sole]
+    required = ["length", "width", "ankle_to_heel"]
+    if sole_links is None:
+        required.append("ankle_height")
+    else:
+        given = [k for k in ("ankle_height", "offset") if k in sole]
+        if given:
+            raise RobotError(f"robot file {path}: [sole] {given} come from sole_links; remove them")
+    missing = [k for k in required if k not in sole]
     if missing and urdf is not None:
         raise RobotError(
             f"robot file {path}: [sole] lacks {missing}; give them or set infer = true"
@@ -87,9 +110,31 @@ def read_sole(path: Path, data: Mapping[str, Any], urdf: Path | None, ankle_link
         )
     except ConfigError as error:
         raise RobotError(f"robot file {path}: {error}") from None
+    if sole_links is not None and urdf is not None and ankle_links is not None:
+        return (geometry, *_sole_frames(path, urdf, ankle_links, sole_links))
     ankle_height = number_of(path, "sole.ankle_height", sole.get("ankle_height", 0.1))
     offset = floats_of(path, "sole.offset", sole.get("offset", [0.0, 0.0]), 2)
     return geometry, ankle_height, offset
+
+
+def _sole_frames(
+    path: Path, urdf: Path, ankle_links: tuple[str, str], sole_links: tuple[str, str]
+) -> tuple[float, tuple[float, float]]:
+    """Ankle height [m] and sole offset [m] of the sole links; both feet must agree."""
+    from hrpstop.robots.urdf_reading import load_urdf, sole_frame_from_ankle
+
+    model = load_urdf(urdf)
+    (h_l, (x_l, y_l), _), (h_r, (x_r, y_r), _) = (
+        sole_frame_from_ankle(model, a, s, urdf)
+        for a, s in zip(ankle_links, sole_links, strict=True)
+    )
+    if max(abs(h_l - h_r), abs(x_l - x_r), abs(y_l - y_r)) > 1e-6:
+        raise RobotError(
+            f"robot file {path}: the sole links {list(sole_links)} sit differently below "
+            f"their ankles (ankle height {h_l:.4f} / {h_r:.4f} m, offset "
+            f"({x_l:.4f}, {y_l:.4f}) / ({x_r:.4f}, {y_r:.4f}) m); one geometry serves both feet"
+        )
+    return h_l, (x_l, y_l)
 
 
 def read_half_sitting(path: Path, data: Mapping[str, Any], srdf: Path | None) -> dict[str, float]:

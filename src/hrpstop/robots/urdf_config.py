@@ -65,6 +65,12 @@ class HumanoidUrdfConfig:
             ankle link frame [m]; the sole rectangle is centred laterally on it.
         contact: sole contact parameters (None: MuJoCo's defaults, friction 1).
         servo_by_joint: servo of individual joints, before ``servo_classes``.
+        sole_links: (left, right) links welded below the ankle links whose frames
+            are the soles' (origin on the sole bottom, x forward, z up, e.g. iCub's
+            ``l_sole``); the feet then take these axes, and ``ankle_height`` and
+            ``sole_offset`` must be the ones they imply
+            (:func:`hrpstop.robots.urdf_reading.sole_frame_from_ankle`). None: the
+            ankle links' axes are the soles'.
     """
 
     name: str
@@ -85,6 +91,12 @@ class HumanoidUrdfConfig:
     sole_offset: tuple[float, float] = (0.0, 0.0)  # [m]
     contact: SoleContact | None = None
     servo_by_joint: Mapping[str, ServoClass] = field(default_factory=dict)
+    sole_links: tuple[str, str] | None = None
+
+    @property
+    def foot_links(self) -> tuple[str, str]:
+        """The (left, right) links whose frames are the feet's: sole links, else ankle links."""
+        return self.ankle_links if self.sole_links is None else self.sole_links
 
     def servo_class(self, joint: str) -> ServoClass:
         """The joint's own servo, else the first class whose pattern occurs in ``joint``."""
@@ -106,6 +118,8 @@ class HumanoidUrdfConfig:
             raise RobotError(f"cannot read URDF {self.urdf_path}: {error}") from error
         config = asdict(self)
         config["urdf_path"] = None  # the content matters, not where it lives
+        if config["sole_links"] is None:
+            del config["sole_links"]  # the keys of models converted before the option stay
         digest = hashlib.sha256(urdf_bytes)
         digest.update(json.dumps(config, sort_keys=True, default=str).encode())
         digest.update(LOADER_VERSION.encode())

@@ -4,11 +4,15 @@ The URDF is read by :mod:`hrpstop.robots.urdf_reading` and described by a
 :class:`~hrpstop.robots.urdf_config.HumanoidUrdfConfig`. Every link becomes a body
 with the URDF inertia (diagonalised into ``diaginertia`` + ``iquat`` so any MJCF
 reader accepts it); revolute joints become hinges with a position servo,
-fixed and *locked* joints weld their child. Geometry is simplified: each link
-gets a visual capsule from its origin to its children's joint origins, chosen
-links get floor-only fall capsules, and the feet get the box soles and sites of
-:mod:`hrpstop.robots.mjcf_parts`. Meshes are never referenced, so the output
-does not depend on where the package data lives.
+fixed and *locked* joints weld their child. The feet take the axes of the ankle
+links, or of the sole links when the configuration names them; a base link whose
+feet point another way than its x axis (iCub's ``root_link`` looks backwards) is
+turned under the free-floating base body, so the base's axes face forward.
+Geometry is simplified: each link gets a visual capsule from its origin to its
+children's joint origins, chosen links get floor-only fall capsules, and the
+feet get the box soles and sites of :mod:`hrpstop.robots.mjcf_parts`. Meshes
+are never referenced, so the output does not depend on where the package data
+lives.
 
 Optional URDF elements take the defaults of the URDF specification: a joint
 without ``<origin>`` sits at its parent's origin, a joint without ``<axis>``
@@ -44,11 +48,21 @@ from hrpstop.robots.mjcf_parts import (
     set_inertial,
 )
 from hrpstop.robots.urdf_config import HumanoidUrdfConfig
-from hrpstop.robots.urdf_reading import joint_axis, load_urdf, origin_transform
+from hrpstop.robots.urdf_reading import (
+    facing_yaw,
+    joint_axis,
+    load_urdf,
+    origin_transform,
+    sole_frame_from_ankle,
+)
 
 __all__ = ["convert_urdf", "urdf_to_spec"]
 
 MIN_MASS = 1e-6  # [kg] links lighter than this get no inertial (welded, massless)
+# [rad] a base link whose feet point within this of its x axis is not turned (the
+# converted model of such a URDF is the same as before the base could be turned).
+FACING_TOLERANCE = 1e-3
+TURNED_SUFFIX = "_urdf"  # the welded body holding a turned base link's content
 
 
 def _pos_quat_wxyz(transform: np.ndarray) -> tuple[list[float], list[float]]:
@@ -113,6 +127,10 @@ def _structure(urdf: Any, config: HumanoidUrdfConfig) -> tuple[dict, dict[str, l
     wanted.update(
         {f"{s} ankle link": a for s, a in zip(names.SIDES, config.ankle_links, strict=True)}
     )
+    if config.sole_links is not None:
+        wanted.update(
+            {f"{s} sole link": a for s, a in zip(names.SIDES, config.sole_links, strict=True)}
+        )
     if config.head_link:
         wanted["head link"] = config.head_link
     wanted.update({f"fall link {k!r}": k for k in config.fall_links})
@@ -165,7 +183,9 @@ class _Converter:
         self.children = children
         self.spec = new_robot_spec(config.name)
         self.joint_specs: list[JointSpec] = []
-        self.feet = dict(zip(config.ankle_links, names.FEET, strict=True))
+        self.feet = dict(zip(config.foot_links, names.FEET, strict=True))
+        self.ankle_of = dict(zip(config.foot_links, config.ankle_links, strict=True))
+        self.ankle_in_anchor: dict[str, np.ndarray] = {}  # ankle link -> its pose in its anchor
 
     def add_link(
         self,
@@ -181,6 +201,8 @@ class _Converter:
         because Pinocchio's MJCF reader misplaces sites on a body welded to a
         welded body.
         """
+        if link_name in self.config.ankle_links:
+            self.ankle_in_anchor[link_name] = link_in_anchor
         self._add_content(body, link_name, anchor, link_in_anchor)
         for joint in self.children.get(link_name, []):
             transform, movable = self._joint_transform(joint)
@@ -234,7 +256,12 @@ class _Converter:
             # Massless foot: the URDF's foot mass stays on the ankle link, above the
             # F/T site, so the sensor reads the ground wrench itself.
             zero = (0.0, 0.0, 0.0)
-            pos, quat_wxyz = _pos_quat_wxyz(link_in_anchor)
+            foot_in_anchor = link_in_anchor
+            if config.sole_links is not None:
+                # The foot frame: at the ankle centre, with the sole link's axes.
+                foot_in_anchor = link_in_anchor.copy()
+                foot_in_anchor[:3, 3] = self.ankle_in_anchor[self.ankle_of[link_name]][:3, 3]
+            pos, quat_wxyz = _pos_quat_wxyz(foot_in_anchor)
             add_foot(
                 anchor, self.feet[link_name], config.sole, config.ankle_height, 0.0, zero, zero,
                 sole_offset=config.sole_offset, contact=config.contact, pos=pos,
@@ -311,12 +338,36 @@ def urdf_to_spec(config: HumanoidUrdfConfig) -> mujoco.MjSpec:
             f"URDF {path}: links {dropped} carry mass but are not below the base link "
             f"{config.base_link!r}; choose the URDF's root link as base_link"
         )
+    if config.sole_links is not None:
+        for ankle, sole in zip(config.ankle_links, config.sole_links, strict=True):
+            height, offset = sole_frame_from_ankle(urdf, ankle, sole, path)[:2]
+            given = (config.ankle_height, *config.sole_offset)
+            if not np.allclose((height, *offset), given, rtol=0.0, atol=1e-9):
+                raise RobotError(
+                    f"URDF {path}: sole link {sole!r} puts the sole {height:.6f} m below the "
+                    f"ankle centre at offset ({offset[0]:.6f}, {offset[1]:.6f}) m; the "
+                    f"configuration gives ankle_height, sole_offset = {given}"
+                )
     converter = _Converter(config, links, children)
     spec = converter.spec
+    # The base body's axes face the way the soles point: a URDF whose base link
+    # looks backwards (iCub's root_link) is turned, under it, by the opposite yaw.
+    yaw = facing_yaw(urdf, config.base_link, config.foot_links, path)
+    link_in_base = np.eye(4)
+    if abs(yaw) > FACING_TOLERANCE:
+        link_in_base = _rotation_about(np.array([0.0, 0.0, 1.0]), -yaw)
     base = spec.worldbody.add_body(name=config.base_link, pos=[0, 0, config.base_height])
     base.add_freejoint(name=names.BASE_FREE_JOINT)
-    add_imu_site(base, config.imu_pos)
-    converter.add_link(base, config.base_link, base, np.eye(4))
+    add_imu_site(base, (link_in_base[:3, :3] @ np.asarray(config.imu_pos, float)).tolist())
+    if abs(yaw) > FACING_TOLERANCE:
+        pos, quat_wxyz = _pos_quat_wxyz(link_in_base)
+        # Massless itself (Pinocchio needs an inertial on every body); the link's
+        # inertia is on the welded body below, which both engines merge into the base.
+        set_inertial(base, 0.0, (0, 0, 0), (0, 0, 0))
+        body = base.add_body(name=f"{config.base_link}{TURNED_SUFFIX}", pos=pos, quat=quat_wxyz)
+        converter.add_link(body, config.base_link, base, link_in_base)
+    else:
+        converter.add_link(base, config.base_link, base, np.eye(4))
     try:
         return finish_robot(spec, converter.joint_specs)
     except (ValueError, RobotError) as error:  # MuJoCo's compiler, or the keyframe search

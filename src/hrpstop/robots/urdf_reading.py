@@ -15,7 +15,16 @@ import numpy as np
 from hrpstop.errors import RobotError
 from hrpstop.robots.description import SoleGeometry
 
-__all__ = ["infer_sole", "joint_axis", "link_tree", "load_urdf", "origin_transform"]
+__all__ = [
+    "facing_yaw",
+    "infer_sole",
+    "joint_axis",
+    "link_pose",
+    "link_tree",
+    "load_urdf",
+    "origin_transform",
+    "sole_frame_from_ankle",
+]
 
 
 def load_urdf(path: Path | str) -> Any:
@@ -59,6 +68,83 @@ def link_tree(urdf: Any) -> tuple[dict, dict[str, list], dict[str, Any]]:
         children.setdefault(joint.parent, []).append(joint)
         parent_joint[joint.child] = joint
     return links, children, parent_joint
+
+
+def link_pose(
+    urdf: Any, ancestor: str, descendant: str, path: Path, *, fixed_only: bool = False
+) -> np.ndarray:
+    """Pose (4x4) of link ``descendant`` in link ``ancestor``, every joint at angle 0.
+
+    Args:
+        urdf: The URDF (:func:`load_urdf`).
+        ancestor: The link the pose is expressed in.
+        descendant: A link below it.
+        path: The URDF's path, for messages.
+        fixed_only: Every joint on the way must be fixed (a frame welded to the ancestor).
+
+    Raises:
+        RobotError: if ``descendant`` is not below ``ancestor``, or (``fixed_only``) a
+            joint on the way moves.
+    """
+    _, _, parent_joint = link_tree(urdf)
+    transform, link = np.eye(4), descendant
+    while link != ancestor:
+        joint = parent_joint.get(link)
+        if joint is None:
+            raise RobotError(f"URDF {path}: link {descendant!r} is not below link {ancestor!r}")
+        if fixed_only and joint.type != "fixed":
+            raise RobotError(
+                f"URDF {path}: link {descendant!r} must be welded to {ancestor!r}, but joint "
+                f"{joint.name!r} between them is {joint.type!r}"
+            )
+        transform = origin_transform(joint) @ transform
+        link = joint.parent
+    return transform
+
+
+def sole_frame_from_ankle(
+    urdf: Any, ankle_link: str, sole_link: str, path: Path
+) -> tuple[float, tuple[float, float], np.ndarray]:
+    """Ankle height [m], sole offset [m] and sole axes of a sole frame welded to the ankle link.
+
+    ``sole_link``'s origin is the sole reference point on the sole bottom, its z axis
+    the sole normal (up) and its x axis the foot's forward direction (e.g. iCub's
+    ``l_sole``). Returns the ankle centre's height above that point, the point's
+    (x, y) from the ankle centre in the sole's axes, and the sole's axes in the
+    ankle link (3x3).
+
+    Raises:
+        RobotError: if the sole link is not welded below the ankle link, or the ankle
+            centre is not above the sole along the sole's z axis.
+    """
+    transform = link_pose(urdf, ankle_link, sole_link, path, fixed_only=True)
+    rot, pos = transform[:3, :3], transform[:3, 3]
+    sole_from_ankle = rot.T @ pos  # the sole origin from the ankle centre, sole axes [m]
+    height = -float(sole_from_ankle[2])
+    if height <= 0.0:
+        raise RobotError(
+            f"URDF {path}: sole link {sole_link!r} is {-height:.4f} m above the ankle "
+            f"link {ankle_link!r} along its own z axis; a sole frame's z must point up "
+            "from the sole bottom towards the ankle"
+        )
+    return height, (float(sole_from_ankle[0]), float(sole_from_ankle[1])), rot
+
+
+def facing_yaw(urdf: Any, base_link: str, foot_links: tuple[str, str], path: Path) -> float:
+    """Yaw [rad] of the feet's x axes in the base link, every joint at angle 0.
+
+    The mean direction of the two feet, projected on the base's horizontal plane.
+    """
+    heading = np.zeros(2)
+    for foot in foot_links:
+        rot = link_pose(urdf, base_link, foot, path)[:3, :3]
+        heading += rot[:2, 0]
+    if float(np.linalg.norm(heading)) < 1e-6:
+        raise RobotError(
+            f"URDF {path}: the x axes of {list(foot_links)} are vertical or opposed in "
+            f"{base_link!r}; the sole frames must point forward"
+        )
+    return float(np.arctan2(heading[1], heading[0]))
 
 
 def _collision_points(link: Any, transform: np.ndarray, path: Path) -> list[np.ndarray]:
