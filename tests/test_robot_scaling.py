@@ -77,6 +77,27 @@ def test_a_06s_single_support_gets_a_map_ending_at_06s():
     assert cmap.tc.size == 7
 
 
+def test_the_s1_range_and_ts1_span_follow_the_gait_unless_a_base_gives_them():
+    """HRP-2's -0.2..0.3 m and 1.6 s are its 0.2 m steps and 0.8 s single support:
+    a 0.1 m, 0.4 s gait searches -0.1..0.15 m and 0.8 s (kairo: the first test)."""
+    kairo = get_robot("kairo")
+    small = dataclasses.replace(
+        kairo,
+        name="small",
+        gait=dataclasses.replace(kairo.gait, step_length=0.1, single_support=0.4),
+    )
+    grid = TrialSpec(robot=small).map_config().grid
+    assert (grid.s1_min, grid.s1_max) == pytest.approx((-0.1, 0.15), abs=1e-12)
+    assert grid.ts1_span == pytest.approx(0.8, abs=1e-12)
+    assert grid.tc_max == pytest.approx(0.4, abs=1e-12)
+    paper = GridSpec()
+    assert (paper.s1_min, paper.s1_max, paper.ts1_span) == (-0.2, 0.3, 1.6)
+    # A given map config (a --config file) keeps its own ranges.
+    base = MapConfig(grid=dataclasses.replace(COARSE, s1_min=-0.3, ts1_span=1.2))
+    given = TrialSpec(robot=small).map_config(base=base).grid
+    assert (given.s1_min, given.s1_max, given.ts1_span) == (-0.3, 0.3, 1.2)
+
+
 def test_map_build_for_a_robot_file(tmp_path, capsys):
     from hrpstop.control.walking_config import cart_table_height
 

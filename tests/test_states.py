@@ -39,12 +39,12 @@ class Probe(Observer):
         self.ticks += 1
 
 
-def _walk(path, disturbance=None):
+def _walk(path, disturbance=None, config=None):
     robot = get_robot("kairo")
     rec, probe = StateRecorder(path), Probe()
     plan = straight_walk(walk_params_for(robot, 2))
     _, trace = run_plan(
-        robot, plan, duration=DURATION, observers=[rec, probe], disturbance=disturbance
+        robot, plan, config, duration=DURATION, observers=[rec, probe], disturbance=disturbance
     )
     return load_states(path), trace, probe, robot
 
@@ -52,6 +52,14 @@ def _walk(path, disturbance=None):
 @pytest.fixture(scope="module")
 def walk(tmp_path_factory):
     return _walk(tmp_path_factory.mktemp("states") / "walk.npz")
+
+
+@pytest.fixture(scope="module")
+def ramped(tmp_path_factory):
+    from hrpstop.control.walking_config import WalkingConfig
+
+    config = WalkingConfig(ramp_feedforward=True)
+    return _walk(tmp_path_factory.mktemp("states") / "ramp.npz", config=config)
 
 
 @pytest.fixture(scope="module")
@@ -98,8 +106,13 @@ def test_scene_xml_reproduces_the_live_kinematics(walk):
     assert err <= 1e-9, err
 
 
-def _resimulate(st, m, k, hold=False, warm=True):
-    """One control tick from state k with the inputs of tick k+1; qpos at its end."""
+def _resimulate(st, m, k, hold=False, warm=True, ramp=None):
+    """One control tick from state k with the inputs of tick k+1; qpos at its end.
+
+    ``ramp`` (default: the file's ``ramp_feedforward``): the servo input ramps from
+    ``ctrl[k]`` to ``ctrl[k+1]``; else the references ramp and the feed-forward is held.
+    """
+    ramp = st.ramp_feedforward if ramp is None else ramp
     d = mujoco.MjData(m)
     d.qpos[:], d.qvel[:], d.time = st.qpos[k], st.qvel[k], st.sim_time[k]
     if warm:
@@ -110,9 +123,29 @@ def _resimulate(st, m, k, hold=False, warm=True):
     last, refs = st.joint_refs[k], st.joint_refs[k + 1]
     feed = st.ctrl[k + 1] - refs
     for i in range(1, n + 1):
-        d.ctrl[:] = st.ctrl[k + 1] if hold else last + (refs - last) * (i / n) + feed
+        if hold:
+            d.ctrl[:] = st.ctrl[k + 1]
+        elif ramp:
+            d.ctrl[:] = st.ctrl[k] + (st.ctrl[k + 1] - st.ctrl[k]) * (i / n)
+        else:
+            d.ctrl[:] = last + (refs - last) * (i / n) + feed
         mujoco.mj_step(m, d)
     return d.qpos.copy()
+
+
+def test_ramped_feedforward_is_recorded_and_replays(ramped, walk):
+    """With WalkingConfig.ramp_feedforward the whole servo input ramps over the tick:
+    the file says so, and that ramp (not the held feed-forward) replays the physics."""
+    st = ramped[0]
+    assert st.ramp_feedforward and not walk[0].ramp_feedforward
+    assert st.initial_ctrl.shape == st.initial_joint_refs.shape
+    m = st.model()
+    ticks = range(0, st.n_ticks - 1, 7)
+    ramp = max(np.abs(_resimulate(st, m, k) - st.qpos[k + 1]).max() for k in ticks)
+    assert ramp <= 1e-12, ramp
+    # Replayed as if the feed-forward were held: measurably another motion.
+    held = max(np.abs(_resimulate(st, m, k, ramp=False) - st.qpos[k + 1]).max() for k in ticks)
+    assert held > 1e-9, held
 
 
 @pytest.mark.parametrize("case", ["walk", "pushed"])

@@ -67,8 +67,13 @@ def test_sweep_trials_judge_only_the_landings_they_saw(sweep):
         assert r["touchdown_error"] < 0.3, r
 
 
-def test_a_trial_from_a_snapshot_is_the_trial_from_standing():
-    spec = TrialSpec(robot="kairo", n_steps=6, method="map3d")
+@pytest.mark.parametrize("ramp", [False, True], ids=["held-feedforward", "ramped-feedforward"])
+def test_a_trial_from_a_snapshot_is_the_trial_from_standing(ramp):
+    from hrpstop.control.walking_config import WalkingConfig
+
+    spec = TrialSpec(
+        robot="kairo", n_steps=6, method="map3d", controller=WalkingConfig(ramp_feedforward=ramp)
+    )
     plan = spec.plan
     t_cmd = command_time(plan, spec.dt, tc=0.3, step=3)
     a = build_trial(spec).session

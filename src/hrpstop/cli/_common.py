@@ -29,6 +29,7 @@ def add_trial_outputs(p: Any) -> None:
         "the whole-body IK (default: the robot's, L free unless its file says otherwise)",
     )
     add_feedforward_option(p)
+    add_servo_ramp_option(p)
     p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
     p.add_argument(
         "--states",
@@ -52,12 +53,25 @@ def add_feedforward_option(p: Any) -> None:
     )
 
 
+def add_servo_ramp_option(p: Any) -> None:
+    """``--ramp-feedforward``: the servos ramp the velocity feed-forward over each tick."""
+    p.add_argument(
+        "--ramp-feedforward",
+        action="store_true",
+        default=None,
+        help="ramp the servos' velocity feed-forward over each control tick, as their "
+        "joint references are (default: held over the tick; models/icub/NOTES.md)",
+    )
+
+
 def walking_config_from(args: Any, **fields: Any) -> Any:
     """The WalkingConfig of the controller options (IK choice, momentum feed-forward)."""
     from hrpstop.control.walking_config import WalkingConfig
 
     if getattr(args, "momentum_feedforward", None) is not None:
         fields["momentum_feedforward"] = args.momentum_feedforward
+    if getattr(args, "ramp_feedforward", None):
+        fields["ramp_feedforward"] = True
     return WalkingConfig(ik_gains=ik_gains_from(args), **fields)
 
 

@@ -134,6 +134,7 @@ def _run(args: argparse.Namespace) -> int:
     result = done.result.to_row()
     result["rrd"] = args.rrd
     result["states"] = args.states
+    result["ramp_feedforward"] = spec.controller.ramp_feedforward
     marks = {}
     if result.get("command_time") is not None:
         marks[float(result["command_time"])] = "stop command"

@@ -50,6 +50,12 @@ class WalkingConfig:
     # body's angular momentum (control.momentum_feedforward); off: the plain cart-table
     # CoM. On by default, chosen by measurement (docs/balance.md).
     momentum_feedforward: bool = True
+    # How the references reach the servos: the simulator ramps each tick's joint
+    # references over the tick; with this it ramps their velocity feed-forward too
+    # instead of holding it (hrpstop.sim.simulator.Simulator). Off by default: the
+    # published figures hold it. Measured better where torque limits bind (iCub,
+    # models/icub/NOTES.md).
+    ramp_feedforward: bool = False
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from hrpstop.constants import CONTROL_DT
+from hrpstop.constants import CONTROL_DT, PAPER_SINGLE_SUPPORT, PAPER_STEP_LENGTH
 from hrpstop.errors import ConfigError, check_finite, check_positive
 from hrpstop.maps.toml_writer import dumps_toml
 from hrpstop.pattern.ending import StopEnding
@@ -295,6 +295,9 @@ def gait_map_config(
             also takes ``walk``'s timings).
         base: Grid ranges and steps, ``vl_2d``, settling and ``periodic_tol``;
             its controller, walk, V_L, ``tc_max`` and ``ts1_2d`` are replaced.
+            None: :class:`MapConfig`'s, with the s1 range scaled by the walk's step
+            length over the paper's 0.2 m and the T_s1 span by its single support
+            over the paper's 0.8 s (the paper's values for the paper's gait).
         vl_2d: The previous method's V_L (the 2-D map of Fig. 4) [m]. None:
             ``base``'s if a base is given, else :data:`PREVIOUS_VL_RATIO` x ``vl``.
             The paper gives the previous method twice the 3-D map's V_L on
@@ -308,10 +311,24 @@ def gait_map_config(
     """
     given = base
     base = MapConfig() if base is None else base
+    scaled = {}
+    if given is None:
+        # The paper's s1 range and T_s1 span are HRP-2's (0.2 m steps, 0.8 s single
+        # support): another gait gets them in its own step lengths and single supports.
+        # For the paper's gait (kairo, TALOS) both factors are exactly 1.
+        step_scale = walk.step_length / PAPER_STEP_LENGTH
+        time_scale = walk.single_support / PAPER_SINGLE_SUPPORT
+        g = base.grid
+        scaled = {
+            "s1_min": g.s1_min * step_scale,
+            "s1_max": g.s1_max * step_scale,
+            "ts1_span": g.ts1_span * time_scale,
+        }
     grid = dataclasses.replace(
         base.grid,
         tc_max=walk.single_support if tc_max is None else tc_max,
         ts1_2d=walk.single_support,
+        **scaled,
     )
     return dataclasses.replace(
         base,

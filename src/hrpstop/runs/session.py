@@ -81,7 +81,13 @@ class Session:
         if model is None and disturbance is not None and disturbance.changes_model:
             model = disturbance.scene_model(robot)
             spec = disturbance.scene_spec(robot)
-        self.sim = Simulator(robot, control_dt=self.controller.dt, model=model, spec=spec)
+        self.sim = Simulator(
+            robot,
+            control_dt=self.controller.dt,
+            model=model,
+            spec=spec,
+            ramp_feedforward=self.controller.config.ramp_feedforward,
+        )
         self.sim.reset(self.controller.initial_q)
         self.disturbance: DisturbanceState | None = None
         if disturbance is not None:

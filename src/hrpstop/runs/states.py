@@ -13,7 +13,9 @@ A state file (``.npz``, written by :func:`save_states`, read by
   simulator's first-order hold, physics step ``i`` of ``m`` in tick ``k`` applies
   ``joint_refs[k-1] + (joint_refs[k] - joint_refs[k-1]) i/m + (ctrl[k] - joint_refs[k])``
   (the last term is the velocity feed-forward), so a replay can apply exactly
-  what the simulator applied;
+  what the simulator applied; with ``ramp_feedforward`` (the servos ramp the
+  feed-forward too, ``WalkingConfig.ramp_feedforward``) step ``i`` applies
+  ``ctrl[k-1] + (ctrl[k] - ctrl[k-1]) i/m`` (``initial_ctrl`` for ``k = 0``);
 * ``xfrc_applied`` (n, nbody, 6): external force [N] and torque [N m] on each
   body, in world, during the tick (a push acts on the waist);
 * ``qacc_warmstart`` (n, nv): the constraint solver's warm start after the tick
@@ -26,7 +28,8 @@ and, once: ``initial_qpos``, ``initial_qvel``, ``initial_joint_refs``,
 ``initial_time`` (the state before the first tick, so tick 0 can be replayed too),
 ``scene_xml`` (the simulated scene as MuJoCo compiled it, see
 :mod:`hrpstop.sim.scene_file`), ``robot`` (name), ``control_dt`` [s],
-``physics_dt`` [s] and ``format_version``.
+``physics_dt`` [s] and ``format_version``; ``initial_ctrl`` and ``ramp_feedforward``
+(files written before them load with ``initial_joint_refs`` and False).
 """
 
 from __future__ import annotations
@@ -58,6 +61,7 @@ SERIES = ("time", "sim_time", "qpos", "qvel", "ctrl", "joint_refs", "xfrc_applie
 SERIES += ("qacc_warmstart", "mocap_pos", "mocap_quat")
 INITIAL = ("initial_time", "initial_qpos", "initial_qvel", "initial_joint_refs")
 SCALARS = ("scene_xml", "robot", "control_dt", "physics_dt", "format_version")
+OPTIONAL = ("initial_ctrl", "ramp_feedforward")  # absent from files written before them
 
 
 @dataclass(frozen=True)
@@ -87,6 +91,8 @@ class StateTrajectory:
     control_dt: float  # [s]
     physics_dt: float  # [s]
     format_version: int = FORMAT_VERSION
+    initial_ctrl: np.ndarray | None = None  # (nu,) [rad] servo input before the first tick
+    ramp_feedforward: bool = False  # the servo input ramps from ctrl[k-1] to ctrl[k]
 
     @property
     def n_ticks(self) -> int:
@@ -139,6 +145,8 @@ class StateRecorder(Observer):
             "robot": sim.robot.name,
             "control_dt": float(sim.control_dt),
             "physics_dt": float(sim.model.opt.timestep),
+            "initial_ctrl": d.ctrl.copy(),
+            "ramp_feedforward": bool(sim.ramp_feedforward),
         }
 
     def on_tick(self, loop: Loop, out: TickOutput, meas: Measurement) -> None:
@@ -185,6 +193,10 @@ def save_states(path: str | os.PathLike[str], states: StateTrajectory) -> Path:
     """Write ``states`` to ``path`` (``.npz``, compressed), atomically."""
     p = check_states_path(path)
     payload = {k: np.asarray(getattr(states, k)) for k in SERIES + INITIAL + SCALARS}
+    payload["initial_ctrl"] = np.asarray(
+        states.initial_joint_refs if states.initial_ctrl is None else states.initial_ctrl
+    )
+    payload["ramp_feedforward"] = np.asarray(bool(states.ramp_feedforward))
     with atomic_path(p) as tmp, open(tmp, "wb") as fh:
         np.savez_compressed(fh, **payload)
     return p
@@ -237,6 +249,8 @@ def load_states(path: str | os.PathLike[str], *, check_scene: bool = True) -> St
         control_dt=float(raw["control_dt"]),
         physics_dt=float(raw["physics_dt"]),
         format_version=version,
+        initial_ctrl=raw.get("initial_ctrl", raw["initial_joint_refs"]),
+        ramp_feedforward=bool(raw["ramp_feedforward"]) if "ramp_feedforward" in raw else False,
     )
     if check_scene:
         _check_scene(p, states)

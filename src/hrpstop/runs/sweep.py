@@ -233,6 +233,7 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
         cpu_count=os.cpu_count(),
         disturbance=None if cfg.disturbance is None else cfg.disturbance.to_dict(),
         angular_momentum_task=not _ik_gains(cfg.controller, robot).free_angular_momentum,
+        ramp_feedforward=cfg.controller.ramp_feedforward,
     )
     return {"rows": rows, "summary": summary}
 

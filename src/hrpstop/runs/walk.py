@@ -88,6 +88,7 @@ def run_plan(
         "realtime_factor": float(len(trace.time) * controller.dt / wall),
         "ik_limited_ticks": trace.limited_ticks,
         "stabilizer": controller.stabilizer is not None,
+        "ramp_feedforward": controller.config.ramp_feedforward,
         "disturbance": None if disturbance is None else disturbance.to_dict(),
         "com_height": controller.com_height,
     }

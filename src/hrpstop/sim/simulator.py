@@ -44,6 +44,11 @@ class Simulator:
             (e.g. with obstacles or sensors added); it must hold the same robot.
         interpolate: Ramp the joint references linearly over each control period
             (first-order hold) instead of holding each for the whole period.
+        ramp_feedforward: With ``interpolate``, ramp the velocity feed-forward
+            ``(kv / kp) q̇_ref`` over the period too, from the last tick's to this
+            tick's, instead of holding it (False, the default the published figures
+            use). Held, it steps by ``kv Δq̇_ref`` at every tick; on a robot whose
+            torque limits bind (iCub's 24 N m ankles) the steps saturate the servos.
         spec: The :class:`mujoco.MjSpec` ``model`` was compiled from, for
             :meth:`scene_xml` (default: the robot's plain scene, rebuilt).
     """
@@ -56,11 +61,14 @@ class Simulator:
         model: mujoco.MjModel | None = None,
         interpolate: bool = True,
         spec: mujoco.MjSpec | None = None,
+        ramp_feedforward: bool = False,
     ) -> None:
         self.robot = robot
         self.scene_spec = spec
         self.interpolate = interpolate
+        self.ramp_feedforward = ramp_feedforward
         self._last_refs: np.ndarray | None = None
+        self._last_feed: np.ndarray | None = None  # the ramp's starting feed-forward [rad]
         self.model = loading.mujoco_model(robot) if model is None else model
         self.data = mujoco.MjData(self.model)
         self.mapping = loading.joint_mapping(robot)
@@ -128,6 +136,7 @@ class Simulator:
         mujoco.mj_forward(self.model, self.data)
         self.data.ctrl[:] = self.joint_angles()
         self._last_refs = None
+        self._last_feed = None
 
     def joint_angles(self) -> np.ndarray:
         """Measured actuated joint angles in ``robot.joint_names`` order [rad]."""
@@ -153,6 +162,14 @@ class Simulator:
         if not self.interpolate or self._last_refs is None:
             self.data.ctrl[:] = refs + feed
             mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+        elif self.ramp_feedforward:
+            # The whole servo input ramps: reference and feed-forward together.
+            start = self._last_refs + (0.0 if self._last_feed is None else self._last_feed)
+            end = refs + feed
+            n = self.n_substeps
+            for i in range(1, n + 1):
+                self.data.ctrl[:] = start + (end - start) * (i / n)
+                mujoco.mj_step(self.model, self.data)
         else:
             # First-order hold: the reference moves from the last one to the new one over
             # the period, instead of jumping at its start. With the jump (zero-order hold)
@@ -166,6 +183,7 @@ class Simulator:
                 self.data.ctrl[:] = last + (refs - last) * (i / n) + feed
                 mujoco.mj_step(self.model, self.data)
         self._last_refs = refs.copy()
+        self._last_feed = np.zeros(self.model.nu) + feed
         if not np.all(np.isfinite(self.data.qacc)):
             raise SimulationError(f"the physics diverged at t={self.data.time:.3f} s")
 
@@ -311,20 +329,24 @@ class Simulator:
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
         state = np.empty(mujoco.mj_stateSize(self.model, spec))
         mujoco.mj_getState(self.model, self.data, state, spec)
-        # The interpolation's starting reference is part of the state too (NaN: none).
-        last = np.full(self.model.nu, np.nan) if self._last_refs is None else self._last_refs
-        return np.concatenate([state, last])
+        # The interpolation's starting reference and feed-forward are part of the state
+        # too (NaN: none).
+        none = np.full(self.model.nu, np.nan)
+        last = none if self._last_refs is None else self._last_refs
+        feed = none if self._last_feed is None else self._last_feed
+        return np.concatenate([state, last, feed])
 
     def restore(self, state: np.ndarray) -> None:
         """Return to a :meth:`snapshot`; the physics continues exactly as it would have."""
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
         size = mujoco.mj_stateSize(self.model, spec)
-        if state.shape != (size + self.model.nu,):
+        nu = self.model.nu
+        if state.shape != (size + 2 * nu,):
             raise SimulationError(
-                f"snapshot of shape {state.shape} does not fit this model "
-                f"({size + self.model.nu} values)"
+                f"snapshot of shape {state.shape} does not fit this model ({size + 2 * nu} values)"
             )
         mujoco.mj_setState(self.model, self.data, state[:size], spec)
-        last = state[size:]
+        last, feed = state[size : size + nu], state[size + nu :]
         self._last_refs = None if np.isnan(last).any() else last.copy()
+        self._last_feed = None if np.isnan(feed).any() else feed.copy()
         mujoco.mj_forward(self.model, self.data)
