@@ -52,8 +52,8 @@ def test_ramped_feedforward_keeps_icubs_zmp_off_the_heel():
     kv Δq̇ at every tick and saturates iCub's 24 N m ankles; the body pitches and the
     measured ZMP reaches the heel edge in every single support (negative control).
     Ramped with the references, the same walk keeps a margin."""
-    ramped = judge_walk(str(ICUB_FILE), 4, config=WalkingConfig(ramp_feedforward=True))
-    held = judge_walk(str(ICUB_FILE), 4)
+    ramped = judge_walk(str(ICUB_FILE), 4)  # the default
+    held = judge_walk(str(ICUB_FILE), 4, config=WalkingConfig(ramp_feedforward=False))
     assert not ramped["failed"], ramped["failure_reason"]
     assert ramped["min_support_margin"] > 0.010, ramped["min_support_margin"]
     assert ramped["edge_time"] == 0.0

@@ -247,3 +247,23 @@ def test_push_direction_sectors():
 
     got = [_sector(a) for a in (0.0, 0.7, 1.6, -1.6, 3.1, -3.1, 2 * math.pi)]
     assert got == ["forward", "forward", "left", "right", "backward", "backward", "forward"]
+
+
+def test_the_study_key_includes_the_walking_controller(monkeypatch):
+    """A change of the controller's defaults (the servos' feed-forward ramp of
+    2026-12-17) must start another study, not resume the old one's trials."""
+    import dataclasses
+
+    from hrpstop.control.walking_config import WalkingConfig
+    from hrpstop.robustness import config as mc_config
+
+    cfg = config()
+    assert "ramp_feedforward=True" in cfg.params()["controller"]
+    key = cfg.key()
+    held = dataclasses.replace(
+        mc_config.trial_spec(cfg), controller=WalkingConfig(ramp_feedforward=False)
+    )
+    monkeypatch.setattr(mc_config, "trial_spec", lambda c, method=None: held)
+    mc_config._key.cache_clear()
+    assert cfg.key() != key
+    mc_config._key.cache_clear()

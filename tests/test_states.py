@@ -55,11 +55,11 @@ def walk(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def ramped(tmp_path_factory):
+def held(tmp_path_factory):
     from hrpstop.control.walking_config import WalkingConfig
 
-    config = WalkingConfig(ramp_feedforward=True)
-    return _walk(tmp_path_factory.mktemp("states") / "ramp.npz", config=config)
+    config = WalkingConfig(ramp_feedforward=False)
+    return _walk(tmp_path_factory.mktemp("states") / "held.npz", config=config)
 
 
 @pytest.fixture(scope="module")
@@ -133,19 +133,21 @@ def _resimulate(st, m, k, hold=False, warm=True, ramp=None):
     return d.qpos.copy()
 
 
-def test_ramped_feedforward_is_recorded_and_replays(ramped, walk):
-    """With WalkingConfig.ramp_feedforward the whole servo input ramps over the tick:
-    the file says so, and that ramp (not the held feed-forward) replays the physics."""
-    st = ramped[0]
-    assert st.ramp_feedforward and not walk[0].ramp_feedforward
+@pytest.mark.parametrize("case", ["walk", "held"])
+def test_the_feedforward_model_is_recorded_and_replays(case, request):
+    """By default the whole servo input ramps over the tick (WalkingConfig.ramp_feedforward);
+    held, only the references do. The file says which, and only that one replays."""
+    st = request.getfixturevalue(case)[0]
+    assert st.ramp_feedforward == (case == "walk")
     assert st.initial_ctrl.shape == st.initial_joint_refs.shape
     m = st.model()
     ticks = range(0, st.n_ticks - 1, 7)
-    ramp = max(np.abs(_resimulate(st, m, k) - st.qpos[k + 1]).max() for k in ticks)
-    assert ramp <= 1e-12, ramp
-    # Replayed as if the feed-forward were held: measurably another motion.
-    held = max(np.abs(_resimulate(st, m, k, ramp=False) - st.qpos[k + 1]).max() for k in ticks)
-    assert held > 1e-9, held
+    same = max(np.abs(_resimulate(st, m, k) - st.qpos[k + 1]).max() for k in ticks)
+    assert same <= 1e-12, same
+    # Replayed with the other model: measurably another motion.
+    other = not st.ramp_feedforward
+    wrong = max(np.abs(_resimulate(st, m, k, ramp=other) - st.qpos[k + 1]).max() for k in ticks)
+    assert wrong > 1e-9, wrong
 
 
 @pytest.mark.parametrize("case", ["walk", "pushed"])

@@ -54,13 +54,16 @@ def add_feedforward_option(p: Any) -> None:
 
 
 def add_servo_ramp_option(p: Any) -> None:
-    """``--ramp-feedforward``: the servos ramp the velocity feed-forward over each tick."""
+    """``--[no-]ramp-feedforward``: the servos ramp (or hold) the velocity feed-forward."""
+    import argparse
+
     p.add_argument(
         "--ramp-feedforward",
-        action="store_true",
+        action=argparse.BooleanOptionalAction,
         default=None,
-        help="ramp the servos' velocity feed-forward over each control tick, as their "
-        "joint references are (default: held over the tick; models/icub/NOTES.md)",
+        help="ramp the servos' velocity feed-forward over each control tick with the joint "
+        "references (default), or with --no-... hold it over the tick (the servo model "
+        "before 2026-12-17; docs/balance.md)",
     )
 
 
@@ -70,8 +73,8 @@ def walking_config_from(args: Any, **fields: Any) -> Any:
 
     if getattr(args, "momentum_feedforward", None) is not None:
         fields["momentum_feedforward"] = args.momentum_feedforward
-    if getattr(args, "ramp_feedforward", None):
-        fields["ramp_feedforward"] = True
+    if getattr(args, "ramp_feedforward", None) is not None:
+        fields["ramp_feedforward"] = args.ramp_feedforward
     return WalkingConfig(ik_gains=ik_gains_from(args), **fields)
 
 

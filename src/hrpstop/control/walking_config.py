@@ -51,11 +51,11 @@ class WalkingConfig:
     # CoM. On by default, chosen by measurement (docs/balance.md).
     momentum_feedforward: bool = True
     # How the references reach the servos: the simulator ramps each tick's joint
-    # references over the tick; with this it ramps their velocity feed-forward too
-    # instead of holding it (hrpstop.sim.simulator.Simulator). Off by default: the
-    # published figures hold it. Measured better where torque limits bind (iCub,
-    # models/icub/NOTES.md).
-    ramp_feedforward: bool = False
+    # references over the tick, and with this their velocity feed-forward too; off, it
+    # is held over the tick (hrpstop.sim.simulator.Simulator). On by default, chosen
+    # by measurement: held, its steps saturate the servos of a robot whose torque
+    # limits bind (iCub); kairo and TALOS walk alike either way (docs/balance.md).
+    ramp_feedforward: bool = True
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)

@@ -124,6 +124,9 @@ class MonteCarloConfig:
             "first_step": self.first_step,
             "tc": self.tc,
             "map_path": None if self.map_path is None else str(Path(self.map_path).resolve()),
+            # The walking controller every trial runs (the defaults): a change of them
+            # (e.g. the servos' feed-forward ramp) is another study, not a resumption.
+            "controller": repr(trial_spec(self).controller),
         }
 
     def key(self) -> str:

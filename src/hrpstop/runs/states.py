@@ -9,13 +9,14 @@ A state file (``.npz``, written by :func:`save_states`, read by
   the one the tick's measurement was read from (free joint: position [m] and
   wxyz quaternion in world, then joint angles [rad]);
 * ``ctrl`` (n, nu) [rad]: the servo input of the tick's last physics step;
-* ``joint_refs`` (n, nu) [rad]: the tick's joint references. With the
-  simulator's first-order hold, physics step ``i`` of ``m`` in tick ``k`` applies
-  ``joint_refs[k-1] + (joint_refs[k] - joint_refs[k-1]) i/m + (ctrl[k] - joint_refs[k])``
-  (the last term is the velocity feed-forward), so a replay can apply exactly
-  what the simulator applied; with ``ramp_feedforward`` (the servos ramp the
-  feed-forward too, ``WalkingConfig.ramp_feedforward``) step ``i`` applies
-  ``ctrl[k-1] + (ctrl[k] - ctrl[k-1]) i/m`` (``initial_ctrl`` for ``k = 0``);
+* ``joint_refs`` (n, nu) [rad]: the tick's joint references (``ctrl[k] -
+  joint_refs[k]`` is its velocity feed-forward). The simulator ramps the servo
+  input over the tick (first-order hold): physics step ``i`` of ``m`` in tick
+  ``k`` applies ``ctrl[k-1] + (ctrl[k] - ctrl[k-1]) i/m`` (``initial_ctrl`` for
+  ``k = 0``); when ``ramp_feedforward`` is False (the feed-forward held, the
+  model before 2026-12-17) it applies ``joint_refs[k-1] + (joint_refs[k] -
+  joint_refs[k-1]) i/m + (ctrl[k] - joint_refs[k])``. So a replay can apply
+  exactly what the simulator applied;
 * ``xfrc_applied`` (n, nbody, 6): external force [N] and torque [N m] on each
   body, in world, during the tick (a push acts on the waist);
 * ``qacc_warmstart`` (n, nv): the constraint solver's warm start after the tick

@@ -46,9 +46,10 @@ class Simulator:
             (first-order hold) instead of holding each for the whole period.
         ramp_feedforward: With ``interpolate``, ramp the velocity feed-forward
             ``(kv / kp) q̇_ref`` over the period too, from the last tick's to this
-            tick's, instead of holding it (False, the default the published figures
-            use). Held, it steps by ``kv Δq̇_ref`` at every tick; on a robot whose
-            torque limits bind (iCub's 24 N m ankles) the steps saturate the servos.
+            tick's (default), instead of holding it (False, the servo model before
+            2026-12-17). Held, it steps by ``kv Δq̇_ref`` at every tick; on a robot
+            whose torque limits bind (iCub's 24 N m ankles) the steps saturate the
+            servos (models/icub/NOTES.md).
         spec: The :class:`mujoco.MjSpec` ``model`` was compiled from, for
             :meth:`scene_xml` (default: the robot's plain scene, rebuilt).
     """
@@ -61,7 +62,7 @@ class Simulator:
         model: mujoco.MjModel | None = None,
         interpolate: bool = True,
         spec: mujoco.MjSpec | None = None,
-        ramp_feedforward: bool = False,
+        ramp_feedforward: bool = True,
     ) -> None:
         self.robot = robot
         self.scene_spec = spec
