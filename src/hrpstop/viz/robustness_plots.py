@@ -40,7 +40,7 @@ def plot_success(summary: dict[str, Any], path: str | os.PathLike[str], title: s
         ax.set_title(name)
         ax.grid(alpha=0.3)
         ax.set_ylim(-0.02, 1.02)
-    axes[0].set_ylabel("success rate (no fall), 95 % Wilson band")
+    axes[0].set_ylabel("success (not failed by the rule)\n95 % Wilson band")
     axes[0].legend(loc="lower left")
     if title:
         fig.suptitle(textwrap.shorten(title, 150), fontsize=9)
