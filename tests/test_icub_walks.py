@@ -61,3 +61,37 @@ def test_ramped_feedforward_keeps_icubs_zmp_off_the_heel():
     # Held: on the edge (measured 0.0 mm margin, 35 ms at the edge, ZMP rms 29 mm).
     assert held["min_support_margin"] < 0.002, held["min_support_margin"]
     assert held["zmp_error_rms"] > 0.02, held["zmp_error_rms"]
+
+
+def _stop_at_single_support_start(map_path=None) -> tuple[object, dict]:
+    from hrpstop.runs.spec import StopTrigger, TrialSpec
+    from hrpstop.runs.trial import run_trial
+
+    spec = TrialSpec(
+        robot=str(ICUB_FILE), n_steps=8, method="map3d", trigger=StopTrigger(tc=0.0, step=4),
+        map_path=None if map_path is None else str(map_path),
+    )  # fmt: skip
+    done = run_trial(spec)
+    return done.result, done.result.balance
+
+
+def test_the_maps_step_range_follows_the_gait_or_icub_falls(tmp_path):
+    """Physics: at t_c = 0 the paper's rule takes the longest landing of the map's grid.
+    With the grid's s1 range and T_s1 span in iCub's own step length and single support
+    (the default) the stop holds; with HRP-2's (-0.2..0.3 m, 1.6 s; negative control) the
+    rule steps 0.2 m backwards 1.6 s later and iCub falls."""
+    from hrpstop.cli import main
+
+    config = tmp_path / "paper_grid.toml"
+    config.write_text("[grid]\ns1_min = -0.2\ns1_max = 0.3\nts1_span = 1.6\n")
+    paper_map = tmp_path / "paper.npz"
+    assert main(["map", "build", "--robot", str(ICUB_FILE), "--config", str(config),
+                 "--out", str(paper_map)]) == 0  # fmt: skip
+    scaled, judged = _stop_at_single_support_start()
+    assert scaled.s1 == pytest.approx(-0.081, abs=1e-6)  # the scaled range's floor
+    assert not judged["failed"], judged["failure_reason"]
+    paper, judged_paper = _stop_at_single_support_start(paper_map)
+    assert paper.s1 == pytest.approx(-0.2, abs=1e-6) and paper.ts1 == pytest.approx(1.6)
+    assert judged_paper["failed"] and judged_paper["failure_reason"].startswith("fall"), (
+        judged_paper
+    )
