@@ -42,39 +42,39 @@ def add_trial_outputs(p: Any) -> None:
 
 def add_feedforward_option(p: Any) -> None:
     """``--[no-]momentum-feedforward``: the CoM stage that cancels the predicted L̇ ZMP shift."""
-    import argparse
-
-    p.add_argument(
+    _add_switch(
+        p,
         "--momentum-feedforward",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="add (or, with --no-..., leave out) the CoM offset that cancels the predicted "
+        "add (or, with --no-..., leave out) the CoM offset that cancels the predicted "
         "ZMP shift of the whole body's angular momentum (default: on; docs/balance.md)",
     )
 
 
 def add_servo_ramp_option(p: Any) -> None:
     """``--[no-]ramp-feedforward``: the servos ramp (or hold) the velocity feed-forward."""
-    import argparse
-
-    p.add_argument(
+    _add_switch(
+        p,
         "--ramp-feedforward",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="ramp the servos' velocity feed-forward over each control tick with the joint "
+        "ramp the servos' velocity feed-forward over each control tick with the joint "
         "references (default), or with --no-... hold it over the tick (the servo model "
         "before 2026-12-17; docs/balance.md)",
     )
+
+
+def _add_switch(p: Any, flag: str, text: str) -> None:
+    """A ``--flag/--no-flag`` option whose absence (None) leaves the WalkingConfig default."""
+    import argparse
+
+    p.add_argument(flag, action=argparse.BooleanOptionalAction, default=None, help=text)
 
 
 def walking_config_from(args: Any, **fields: Any) -> Any:
     """The WalkingConfig of the controller options (IK choice, momentum feed-forward)."""
     from hrpstop.control.walking_config import WalkingConfig
 
-    if getattr(args, "momentum_feedforward", None) is not None:
-        fields["momentum_feedforward"] = args.momentum_feedforward
-    if getattr(args, "ramp_feedforward", None) is not None:
-        fields["ramp_feedforward"] = args.ramp_feedforward
+    for name in ("momentum_feedforward", "ramp_feedforward"):
+        if getattr(args, name, None) is not None:
+            fields[name] = getattr(args, name)
     return WalkingConfig(ik_gains=ik_gains_from(args), **fields)
 
 

@@ -182,11 +182,11 @@ def robot_file_config(path: Path | str) -> HumanoidUrdfConfig:
         for k, v in data.get("locked_joints", {}).items()
     }
     half_sitting = {k: v for k, v in read_half_sitting(path, data, srdf).items() if k not in locked}
-    from hrpstop.robots.urdf_loader import _structure
     from hrpstop.robots.urdf_reading import load_urdf
+    from hrpstop.robots.urdf_structure import check_structure
 
     # Check the names against the URDF before anything reads its structure.
-    _structure(
+    check_structure(
         load_urdf(urdf),
         HumanoidUrdfConfig(
             name=name, urdf_path=urdf, base_link=base, ankle_links=ankles,

@@ -185,12 +185,12 @@ def read_servo(
         return tuple(classes), {}, armature
     if not table.get("scale_by_mass", True):
         raise RobotError(f"robot file {path}: [servo] needs classes or scale_by_mass = true")
-    from hrpstop.robots.urdf_loader import _reachable_mass
     from hrpstop.robots.urdf_reading import link_tree, load_urdf
+    from hrpstop.robots.urdf_structure import reachable_mass
 
     urdf_model = load_urdf(urdf)
     links, children, parent_joint = link_tree(urdf_model)
-    mass, _ = _reachable_mass(links, children, base)
+    mass, _ = reachable_mass(links, children, base)
     scale = mass / REFERENCE_MASS
     legs: set[str] = set()
     for ankle in ankles:

@@ -98,6 +98,7 @@ class Simulator:
         self._sole_geom_ids = np.array(sorted(self._sole_geoms))
         self._nominal_base_height = robot.base_height
         self._kv_over_kp = np.array([g.kv / g.kp for g in robot.servo_gains])
+        self._no_feed = np.zeros(self.model.nu)  # the feed-forward without rate references
         self._fast = self._fast_tables()
 
     def _fast_tables(self) -> dict:
@@ -157,7 +158,7 @@ class Simulator:
             raise SimulationError(
                 f"joint references must be {self.model.nu} finite angles; got shape {refs.shape}"
             )
-        feed = 0.0
+        feed = self._no_feed
         if joint_velocity_refs is not None:
             feed = self._kv_over_kp * np.asarray(joint_velocity_refs, dtype=float)
         if not self.interpolate or self._last_refs is None:
@@ -165,7 +166,9 @@ class Simulator:
             mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
         elif self.ramp_feedforward:
             # The whole servo input ramps: reference and feed-forward together.
-            start = self._last_refs + (0.0 if self._last_feed is None else self._last_feed)
+            start = self._last_refs + (
+                self._no_feed if self._last_feed is None else self._last_feed
+            )
             end = refs + feed
             n = self.n_substeps
             for i in range(1, n + 1):
@@ -184,7 +187,7 @@ class Simulator:
                 self.data.ctrl[:] = last + (refs - last) * (i / n) + feed
                 mujoco.mj_step(self.model, self.data)
         self._last_refs = refs.copy()
-        self._last_feed = np.zeros(self.model.nu) + feed
+        self._last_feed = feed  # a fresh array each tick (or the shared zeros): no copy
         if not np.all(np.isfinite(self.data.qacc)):
             raise SimulationError(f"the physics diverged at t={self.data.time:.3f} s")
 
