@@ -28,8 +28,7 @@ def add_trial_outputs(p: Any) -> None:
         help="control (or, with --no-..., leave free) the centroidal angular momentum L in "
         "the whole-body IK (default: the robot's, L free unless its file says otherwise)",
     )
-    add_feedforward_option(p)
-    add_servo_ramp_option(p)
+    add_controller_switches(p)
     p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
     p.add_argument(
         "--states",
@@ -61,6 +60,26 @@ def add_servo_ramp_option(p: Any) -> None:
     )
 
 
+def add_deflection_option(p: Any) -> None:
+    """``--deflection off|measured|planned``: the servo-deflection compensation's loads."""
+    from hrpstop.control.walking_config import DEFLECTION_MODES
+
+    p.add_argument(
+        "--deflection",
+        choices=DEFLECTION_MODES,
+        default=None,
+        help="add the expected servo deflection tau/kp to the joint references, for the "
+        "F/T-measured loads or the stabilizer's planned ones (default: off; docs/balance.md)",
+    )
+
+
+def add_controller_switches(p: Any) -> None:
+    """The controller options every physics command takes (see walking_config_from)."""
+    add_feedforward_option(p)
+    add_servo_ramp_option(p)
+    add_deflection_option(p)
+
+
 def _add_switch(p: Any, flag: str, text: str) -> None:
     """A ``--flag/--no-flag`` option whose absence (None) leaves the WalkingConfig default."""
     import argparse
@@ -69,12 +88,15 @@ def _add_switch(p: Any, flag: str, text: str) -> None:
 
 
 def walking_config_from(args: Any, **fields: Any) -> Any:
-    """The WalkingConfig of the controller options (IK choice, momentum feed-forward)."""
+    """The WalkingConfig of the controller options (IK choice, feed-forwards, deflection)."""
     from hrpstop.control.walking_config import WalkingConfig
 
     for name in ("momentum_feedforward", "ramp_feedforward"):
         if getattr(args, name, None) is not None:
             fields[name] = getattr(args, name)
+    mode = getattr(args, "deflection", None)
+    if mode is not None:
+        fields["deflection"] = False if mode == "off" else mode
     return WalkingConfig(ik_gains=ik_gains_from(args), **fields)
 
 

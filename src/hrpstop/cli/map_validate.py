@@ -62,10 +62,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="control (or leave free) the centroidal angular momentum L in the whole-body IK "
         "of every trial (default: the robot's)",
     )
-    from hrpstop.cli._common import add_feedforward_option, add_servo_ramp_option
+    from hrpstop.cli._common import add_controller_switches
 
-    add_feedforward_option(v)
-    add_servo_ramp_option(v)
+    add_controller_switches(v)
     v.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     v.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a Dask scheduler")
     v.add_argument("--max-groups", type=int, default=None, help="run at most N groups now")

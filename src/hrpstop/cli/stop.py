@@ -135,6 +135,7 @@ def _run(args: argparse.Namespace) -> int:
     result["rrd"] = args.rrd
     result["states"] = args.states
     result["ramp_feedforward"] = spec.controller.ramp_feedforward
+    result["deflection"] = spec.controller.deflection_mode
     marks = {}
     if result.get("command_time") is not None:
         marks[float(result["command_time"])] = "stop command"

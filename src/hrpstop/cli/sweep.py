@@ -65,10 +65,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="gait-cycle sweep: control (or, with --no-..., leave free) the centroidal angular "
         "momentum L in the whole-body IK (default: the robot's, L free unless its file says so)",
     )
-    from hrpstop.cli._common import add_feedforward_option, add_servo_ramp_option
+    from hrpstop.cli._common import add_controller_switches
 
-    add_feedforward_option(p)
-    add_servo_ramp_option(p)
+    add_controller_switches(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     mc = p.add_argument_group("Monte Carlo under disturbances")

@@ -183,6 +183,7 @@ class Stabilizer:
         self._last_com: np.ndarray | None = None
         self.com_velocity = np.zeros(2)  # filtered measured CoM velocity [m/s]
         self.desired_zmp = np.zeros(2)
+        self.desired_share = {"left": 0.5, "right": 0.5}  # [1] of the vertical force, per foot
         self.desired_cop = {s: np.full(2, np.nan) for s in SIDES}  # world [m]
         g = self.gains
         self.contact = ContactHysteresis(g.contact_on * self.weight, g.contact_off * self.weight)
@@ -251,6 +252,9 @@ class Stabilizer:
             p_d = cops[support] if (loaded["left"] or loaded["right"]) else p_d
         self.desired_zmp = p_d
         share = {"left": 1.0 - alpha, "right": alpha}
+        # The desired vertical-force share of each foot (none when nothing is loaded).
+        any_loaded = loaded["left"] or loaded["right"]
+        self.desired_share = share if any_loaded else {s: 0.0 for s in SIDES}
         # 3. Foot force difference control.
         if both:
             total = fz[0] + fz[1]

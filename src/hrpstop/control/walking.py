@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from hrpstop.constants import GRAVITY
 from hrpstop.control.contact import ContactHysteresis
 from hrpstop.control.deflection import DeflectionCompensation
 from hrpstop.control.estimation import KinematicInertialEstimator
@@ -143,7 +144,7 @@ class WalkingController:
             robot, model, self.initial_q, self.dt, data=self.ik.data
         )
         self.deflection = None
-        if self.config.deflection:
+        if self.config.deflection_mode != "off":
             kp = np.array([g.kp for g in robot.servo_gains])
             joint_v = np.array([model.joints[model.getJointId(n)].idx_v for n in robot.joint_names])
             frames = tuple(model.getFrameId(f.sole_site) for f in robot.feet)
@@ -328,7 +329,8 @@ class WalkingController:
                     continue  # a force spike of the foot's own inertia, far above the floor
                 self._touchdown_seen[side] = swing
                 self.touchdown.touchdown(t, t1, height)
-        if self.deflection is not None and self._last_out is not None:
+        measured = self.config.deflection_mode == "measured"
+        if self.deflection is not None and self._last_out is not None and measured:
             p = self._last_out.pattern
             fz = np.asarray(meas.normal_force, dtype=float).copy()
             fz[~(fz > 0.05 * self.robot.mass * 9.81)] = 0.0  # a swinging foot's own inertia
@@ -351,6 +353,8 @@ class WalkingController:
             {s: out.feet[s].pose_xyz_yaw[[0, 1, 3]] for s in self.feet},  # sampled this tick
             {s: self._swinging(s, t) for s in self.feet},
         )
+        if self.deflection is not None and not measured:
+            self._observe_planned_loads(out)
         blend = self.stabilizer.gains.state_feedback
         if blend > 0:
             # Pull the cart toward the measured CoM state; prev_state moves with it so
@@ -361,6 +365,24 @@ class WalkingController:
             corr[1] = blend * (self.stabilizer.com_velocity - dc_rate - c.state[1])
             c.state = c.state + corr
             c.prev_state = c.prev_state + corr
+
+    def _observe_planned_loads(self, out: TickOutput) -> None:
+        """Hand the deflection compensation the loads the stabilizer wants (``"planned"``).
+
+        The vertical force of each foot is the weight times its desired share, at its
+        desired CoP; the horizontal force is the one the reference CoM acceleration
+        needs, shared alike. These are the loads of the next tick, so the servos are
+        given the deflection before the load arrives, where the measured loads would
+        come one filter lag after it.
+        """
+        st = self.stabilizer
+        weight = self.robot.mass * GRAVITY
+        fz = np.array([weight * st.desired_share[s] for s in SIDES])
+        cops = np.array([st.desired_cop[s] for s in SIDES])
+        cops[~np.isfinite(cops)] = 0.0  # an unloaded foot's CoP is not used
+        p = out.pattern
+        acc = self.gains.params.omega**2 * (p.com_in_world - p.zmp_in_world)
+        self.deflection.observe(fz, cops, acc)
 
     # ---- snapshots (sweeps restart trials from a saved tick) -----------------------------
     def snapshot(self) -> dict:

@@ -18,7 +18,15 @@ from hrpstop.errors import ConfigError, check_positive
 from hrpstop.pattern.preview import PreviewParams
 from hrpstop.robots.description import RobotDescription
 
-__all__ = ["WalkingConfig", "ankle_stiffness", "cart_table_height", "half_sitting_configuration"]
+__all__ = [
+    "DEFLECTION_MODES",
+    "WalkingConfig",
+    "ankle_stiffness",
+    "cart_table_height",
+    "half_sitting_configuration",
+]
+
+DEFLECTION_MODES = ("off", "measured", "planned")
 
 
 @dataclass(frozen=True)
@@ -41,7 +49,11 @@ class WalkingConfig:
     ik_gains: object | None = None  # control.ik_interface.IkGains when the caller gives none
     com_source: str = "estimate"  # "estimate" (encoders + IMU + feet) or "truth" (simulator)
     anchor_on_plan: bool = True  # the estimator anchors landed feet at their planned poses
-    deflection: bool = False  # joint references add the expected servo deflection (measured worse)
+    # Servo-deflection compensation (control.deflection): the joint references add the
+    # expected deflection tau / kp under the loads of the feet. False (off, the default),
+    # True or "measured": the F/T-measured loads (filtered); "planned": the
+    # stabilizer's desired force split and CoPs, a feed-forward (docs/balance.md).
+    deflection: bool | str = False
     # A swing foot the F/T sensor sees on the floor after this part of its swing is a
     # support foot for the stabilizer (early touchdown); False: the plan's phase decides.
     early_contact: bool = True
@@ -65,6 +77,24 @@ class WalkingConfig:
             raise ConfigError(f"com_source={self.com_source!r}; valid: 'estimate', 'truth'")
         if self.lift_height > 0.3:
             raise ConfigError(f"lift_height={self.lift_height} m; valid: (0, 0.3] m")
+        if not isinstance(self.deflection, bool) and self.deflection not in DEFLECTION_MODES:
+            raise ConfigError(
+                f"deflection={self.deflection!r}; valid: False, True, {list(DEFLECTION_MODES)}"
+            )
+        if self.deflection_mode == "planned" and not self.stabilizer:
+            raise ConfigError(
+                "deflection='planned' takes its loads from the stabilizer's force split; "
+                "it needs stabilizer=True (or use deflection='measured')"
+            )
+
+    @property
+    def deflection_mode(self) -> str:
+        """``"off"``, ``"measured"`` or ``"planned"`` (see :attr:`deflection`)."""
+        if self.deflection is False:
+            return "off"
+        if self.deflection is True:
+            return "measured"
+        return str(self.deflection)
 
     @property
     def control_dt(self) -> float:

@@ -89,6 +89,7 @@ def run_plan(
         "ik_limited_ticks": trace.limited_ticks,
         "stabilizer": controller.stabilizer is not None,
         "ramp_feedforward": controller.config.ramp_feedforward,
+        "deflection": controller.config.deflection_mode,
         "disturbance": None if disturbance is None else disturbance.to_dict(),
         "com_height": controller.com_height,
     }
