@@ -79,3 +79,18 @@ def test_in_mujoco_planned_deflection_tracks_the_zmp_better(walks):
     assert planned["zmp_error_rms"] < measured["zmp_error_rms"] - 0.001  # [m]
     assert planned["min_support_margin"] > off["min_support_margin"]
     assert planned["touchdown_error"] <= off["touchdown_error"]
+
+
+def test_the_cli_option_reaches_the_config():
+    import argparse
+
+    from hrpstop.cli._common import add_trial_outputs, walking_config_from
+
+    p = argparse.ArgumentParser()
+    add_trial_outputs(p)
+    assert walking_config_from(p.parse_args([])).deflection is False  # the default
+    assert walking_config_from(p.parse_args(["--deflection", "off"])).deflection is False
+    planned = walking_config_from(p.parse_args(["--deflection", "planned"]))
+    assert planned.deflection_mode == "planned"
+    with pytest.raises(SystemExit):
+        p.parse_args(["--deflection", "predicted"])
