@@ -12,9 +12,13 @@ deflection to each joint reference,
 
 with :math:`g` the generalized gravity of the IK's model at its configuration
 and :math:`w_i` the wrench of the ground on foot :math:`i` about its sole frame,
-world axes: the measured vertical force at the measured CoP (low-pass filtered),
-and the horizontal force that the reference CoM acceleration needs, shared as
-the vertical force is. Only the actuated joints' rows are used.
+world axes: a vertical force at a CoP (low-pass filtered), and the horizontal
+force that the reference CoM acceleration needs, shared as the vertical force is.
+Only the actuated joints' rows are used. The controller
+(``WalkingConfig.deflection``) hands :meth:`DeflectionCompensation.observe`
+either the F/T-measured forces and CoPs (``"measured"``) or the stabilizer's
+desired split of the weight and its desired CoPs (``"planned"``, a feed-forward:
+the load of the next tick, before it arrives).
 """
 
 from __future__ import annotations
