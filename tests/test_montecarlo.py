@@ -267,3 +267,38 @@ def test_the_study_key_includes_the_walking_controller(monkeypatch):
     mc_config._key.cache_clear()
     assert cfg.key() != key
     mc_config._key.cache_clear()
+
+
+def test_the_study_runs_the_controller_it_is_given():
+    """``MonteCarloConfig(controller=...)`` (``hrpstop sweep --trials N --deflection ...``):
+    every trial runs that controller, the key says so, and a folder re-summarized
+    with another controller than its own is refused."""
+    from hrpstop.control.walking_config import WalkingConfig
+    from hrpstop.robustness.config import trial_spec
+
+    default = config()
+    planned = config(controller=WalkingConfig(deflection="planned"))
+    assert config(controller=WalkingConfig()).key() == default.key()  # None is the defaults
+    assert planned.key() != default.key()
+    assert trial_spec(planned, "finish-step").controller.deflection_mode == "planned"
+    params = planned.params()
+    with pytest.raises(ConfigError, match="pass that WalkingConfig"):
+        mc.config_from_params(params, 4)
+    again = mc.config_from_params(params, 4, controller=WalkingConfig(deflection="planned"))
+    assert again.key() == planned.key()
+    with pytest.raises(ConfigError, match="WalkingConfig or None"):
+        config(controller="planned")
+
+
+def test_the_sweep_command_hands_its_controller_options_to_the_study(monkeypatch):
+    seen = {}
+
+    def fake_run(cfg, out, **kw):
+        seen["cfg"] = cfg
+        return {"complete": False, "lines": []}
+
+    monkeypatch.setattr(mc, "run_montecarlo", fake_run)
+    main(["sweep", "--trials", "2", "--deflection", "planned", "--no-ramp-feedforward",
+          "--method", "finish-step", "--no-progress"])  # fmt: skip
+    controller = seen["cfg"].controller
+    assert controller.deflection_mode == "planned" and controller.ramp_feedforward is False

@@ -208,6 +208,7 @@ def _run_montecarlo(args: argparse.Namespace) -> int:
         first_step=3 if args.step is None else args.step,
         tc=args.tc,
         map_path=args.map,
+        controller=_controller(args),
     )
     result = run_montecarlo(
         cfg,

@@ -58,6 +58,8 @@ class MonteCarloConfig:
         first_step: The command times are drawn over steps ``first_step``, ``first_step + 1``.
         tc: A fixed command time on step ``first_step``'s phase clock [s] instead.
         map_path: Criteria map file for the map methods (default: the disk cache).
+        controller: The walking controller every trial runs
+            (:class:`~hrpstop.control.walking_config.WalkingConfig`); None: the defaults.
     """
 
     spec: DisturbanceSpec
@@ -69,9 +71,16 @@ class MonteCarloConfig:
     first_step: int = 3
     tc: float | None = None
     map_path: str | None = None
+    controller: Any = None
 
     def __post_init__(self) -> None:
+        from hrpstop.control.walking_config import WalkingConfig
         from hrpstop.robots.registry import robot_reference
+
+        if self.controller is not None and not isinstance(self.controller, WalkingConfig):
+            raise ConfigError(
+                f"controller must be a WalkingConfig or None, got {type(self.controller).__name__}"
+            )
         from hrpstop.stopping.methods import list_methods
 
         if self.robot is not None and not isinstance(self.robot, str):
@@ -124,8 +133,9 @@ class MonteCarloConfig:
             "first_step": self.first_step,
             "tc": self.tc,
             "map_path": None if self.map_path is None else str(Path(self.map_path).resolve()),
-            # The walking controller every trial runs (the defaults): a change of them
-            # (e.g. the servos' feed-forward ramp) is another study, not a resumption.
+            # The walking controller every trial runs: another one (or a change of the
+            # defaults, e.g. the servos' feed-forward ramp) is another study, not a
+            # resumption.
             "controller": repr(trial_spec(self).controller),
         }
 
@@ -183,14 +193,17 @@ def draw_trial(cfg: MonteCarloConfig, index: int) -> TrialDraw:
 
 def trial_spec(cfg: MonteCarloConfig, method: str | None = None) -> TrialSpec:
     """The stop trial every draw disturbs (``method`` default: the first of ``cfg.methods``)."""
-    return _spec(cfg.robot, cfg.n_steps, cfg.map_path, method or cfg.methods[0])
+    return _spec(cfg.robot, cfg.n_steps, cfg.map_path, method or cfg.methods[0], cfg.controller)
 
 
 @functools.lru_cache(maxsize=32)
-def _spec(robot: str | None, n_steps: int, map_path: str | None, method: str) -> TrialSpec:
+def _spec(
+    robot: str | None, n_steps: int, map_path: str | None, method: str, controller: Any = None
+) -> TrialSpec:
     from hrpstop.runs.spec import TrialSpec
 
-    return TrialSpec(robot=robot, n_steps=n_steps, method=method, map_path=map_path)
+    extra = {} if controller is None else {"controller": controller}
+    return TrialSpec(robot=robot, n_steps=n_steps, method=method, map_path=map_path, **extra)
 
 
 def acts_after_command(d: Disturbance) -> bool:

@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from hrpstop.atomic import atomic_write_text
+from hrpstop.errors import ConfigError
 from hrpstop.robustness.config import (
     PARAMS_FILE,
     RUNS_FILE,
@@ -163,11 +164,18 @@ def _prebuild_maps(cfg: MonteCarloConfig) -> None:
         trial_spec(cfg, m).stop_method()
 
 
-def config_from_params(params: dict[str, Any], trials: int) -> MonteCarloConfig:
-    """The config recorded in a ``params.json`` (for re-summarizing a folder)."""
+def config_from_params(
+    params: dict[str, Any], trials: int, controller: Any = None
+) -> MonteCarloConfig:
+    """The config recorded in a ``params.json`` (for re-summarizing a folder).
+
+    The walking controller is recorded as its repr only: give ``controller`` (a
+    ``WalkingConfig``) for a folder run with another one than the defaults. A
+    controller that is not the folder's is a ``ConfigError``.
+    """
     from hrpstop.robustness.spec import parse_spec
 
-    return MonteCarloConfig(
+    cfg = MonteCarloConfig(
         spec=parse_spec(params["spec"]),
         trials=trials,
         seed=params["seed"],
@@ -177,4 +185,13 @@ def config_from_params(params: dict[str, Any], trials: int) -> MonteCarloConfig:
         first_step=params["first_step"],
         tc=params["tc"],
         map_path=params["map_path"],
+        controller=controller,
     )
+    recorded = params.get("controller")
+    ours = cfg.params()["controller"]
+    if recorded is not None and recorded != ours:
+        raise ConfigError(
+            f"the folder's trials ran the controller {recorded}; this config has {ours}: "
+            "pass that WalkingConfig as controller="
+        )
+    return cfg
