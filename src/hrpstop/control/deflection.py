@@ -24,13 +24,14 @@ the load of the next tick, before it arrives).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from hrpstop.errors import check_positive
 
-__all__ = ["DeflectionCompensation", "DeflectionParams"]
+__all__ = ["DeflectionCompensation", "DeflectionParams", "measured_loads", "planned_loads"]
 
 
 @dataclass(frozen=True)
@@ -80,6 +81,16 @@ class DeflectionCompensation:
         self.force = None  # (2, 3) filtered ground force per foot, world [N]
         self.cop = np.zeros((2, 2))  # filtered CoP per foot, world [m]
 
+    @classmethod
+    def for_robot(
+        cls, robot: Any, model: pin.Model, dt: float, data: pin.Data | None = None
+    ) -> DeflectionCompensation:
+        """The compensation of ``robot``'s servos (its kp) at its soles."""
+        kp = np.array([g.kp for g in robot.servo_gains])
+        joint_v = np.array([model.joints[model.getJointId(n)].idx_v for n in robot.joint_names])
+        frames = tuple(model.getFrameId(f.sole_site) for f in robot.feet)
+        return cls(model, joint_v, kp, frames, dt, data=data)
+
     def observe(
         self, normal_force: np.ndarray, foot_cop: np.ndarray, com_acc_xy: np.ndarray
     ) -> None:
@@ -118,3 +129,28 @@ class DeflectionCompensation:
         p = self.params
         off = p.gain * tau[self.joint_v] / self.stiffness
         return np.clip(off, -p.max_offset, p.max_offset)
+
+
+def measured_loads(meas: Any, weight: float) -> tuple[np.ndarray, np.ndarray]:
+    """The F/T-measured vertical forces (2,) [N] and CoPs (2, 2) [m] (``"measured"``).
+
+    A foot under 5 % of the ``weight`` [N] is taken as unloaded: a swinging foot's
+    sensor reads its own inertia.
+    """
+    fz = np.asarray(meas.normal_force, dtype=float).copy()
+    fz[~(fz > 0.05 * weight)] = 0.0
+    return fz, meas.foot_zmp_in_world
+
+
+def planned_loads(stabilizer: Any, weight: float) -> tuple[np.ndarray, np.ndarray]:
+    """The loads the stabilizer wants for the next tick (``"planned"``).
+
+    Each foot carries the ``weight`` [N] times its desired share, at its desired CoP.
+    A feed-forward: the servos get the deflection as the load arrives, where the
+    measured loads come one filter lag after it.
+    """
+    sides = ("left", "right")
+    fz = np.array([weight * stabilizer.desired_share[s] for s in sides])
+    cops = np.array([stabilizer.desired_cop[s] for s in sides])
+    cops[~np.isfinite(cops)] = 0.0  # an unloaded foot's CoP is not used
+    return fz, cops

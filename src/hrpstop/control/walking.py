@@ -18,7 +18,7 @@ import pinocchio as pin
 
 from hrpstop.constants import GRAVITY
 from hrpstop.control.contact import ContactHysteresis
-from hrpstop.control.deflection import DeflectionCompensation
+from hrpstop.control.deflection import DeflectionCompensation, measured_loads, planned_loads
 from hrpstop.control.estimation import KinematicInertialEstimator
 from hrpstop.control.ik_interface import (
     FootTarget,
@@ -145,12 +145,7 @@ class WalkingController:
         )
         self.deflection = None
         if self.config.deflection_mode != "off":
-            kp = np.array([g.kp for g in robot.servo_gains])
-            joint_v = np.array([model.joints[model.getJointId(n)].idx_v for n in robot.joint_names])
-            frames = tuple(model.getFrameId(f.sole_site) for f in robot.feet)
-            self.deflection = DeflectionCompensation(
-                model, joint_v, kp, frames, self.dt, data=self.ik.data
-            )
+            self.deflection = DeflectionCompensation.for_robot(robot, model, self.dt, self.ik.data)
         self._last_out: TickOutput | None = None
         self._leg_columns = {}
         vel = dict(zip(robot.joint_names, robot.velocity_limits, strict=True))
@@ -329,17 +324,12 @@ class WalkingController:
                     continue  # a force spike of the foot's own inertia, far above the floor
                 self._touchdown_seen[side] = swing
                 self.touchdown.touchdown(t, t1, height)
-        measured = self.config.deflection_mode == "measured"
-        if self.deflection is not None and self._last_out is not None and measured:
-            p = self._last_out.pattern
-            fz = np.asarray(meas.normal_force, dtype=float).copy()
-            fz[~(fz > 0.05 * self.robot.mass * 9.81)] = 0.0  # a swinging foot's own inertia
-            acc = self.gains.params.omega**2 * (p.com_in_world - p.zmp_in_world)
-            self.deflection.observe(fz, meas.foot_zmp_in_world, acc)
         if self.landing is not None and meas.base_orientation_in_world is not None:
             from hrpstop.control.stabilizer import base_roll_pitch
 
             self.landing.observe(base_roll_pitch(meas.base_orientation_in_world))
+        if self.deflection is not None and self.config.deflection_mode == "measured":
+            self._observe_deflection_loads(meas)
         if self.stabilizer is None or self._last_out is None:
             return
         out = self._last_out
@@ -353,8 +343,8 @@ class WalkingController:
             {s: out.feet[s].pose_xyz_yaw[[0, 1, 3]] for s in self.feet},  # sampled this tick
             {s: self._swinging(s, t) for s in self.feet},
         )
-        if self.deflection is not None and not measured:
-            self._observe_planned_loads(out)
+        if self.deflection is not None and self.config.deflection_mode == "planned":
+            self._observe_deflection_loads(meas)
         blend = self.stabilizer.gains.state_feedback
         if blend > 0:
             # Pull the cart toward the measured CoM state; prev_state moves with it so
@@ -366,21 +356,16 @@ class WalkingController:
             c.state = c.state + corr
             c.prev_state = c.prev_state + corr
 
-    def _observe_planned_loads(self, out: TickOutput) -> None:
-        """Hand the deflection compensation the loads the stabilizer wants (``"planned"``).
-
-        The vertical force of each foot is the weight times its desired share, at its
-        desired CoP; the horizontal force is the one the reference CoM acceleration
-        needs, shared alike. These are the loads of the next tick, so the servos are
-        given the deflection before the load arrives, where the measured loads would
-        come one filter lag after it.
-        """
-        st = self.stabilizer
+    def _observe_deflection_loads(self, meas: Measurement) -> None:
+        """Hand the deflection compensation this tick's loads (``WalkingConfig.deflection``)."""
+        if self._last_out is None:
+            return
         weight = self.robot.mass * GRAVITY
-        fz = np.array([weight * st.desired_share[s] for s in SIDES])
-        cops = np.array([st.desired_cop[s] for s in SIDES])
-        cops[~np.isfinite(cops)] = 0.0  # an unloaded foot's CoP is not used
-        p = out.pattern
+        if self.config.deflection_mode == "planned":
+            fz, cops = planned_loads(self.stabilizer, weight)
+        else:
+            fz, cops = measured_loads(meas, weight)
+        p = self._last_out.pattern
         acc = self.gains.params.omega**2 * (p.com_in_world - p.zmp_in_world)
         self.deflection.observe(fz, cops, acc)
 

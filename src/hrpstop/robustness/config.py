@@ -200,10 +200,13 @@ def trial_spec(cfg: MonteCarloConfig, method: str | None = None) -> TrialSpec:
 def _spec(
     robot: str | None, n_steps: int, map_path: str | None, method: str, controller: Any = None
 ) -> TrialSpec:
+    from hrpstop.control.walking_config import WalkingConfig
     from hrpstop.runs.spec import TrialSpec
 
-    extra = {} if controller is None else {"controller": controller}
-    return TrialSpec(robot=robot, n_steps=n_steps, method=method, map_path=map_path, **extra)
+    controller = WalkingConfig() if controller is None else controller
+    return TrialSpec(
+        robot=robot, n_steps=n_steps, method=method, map_path=map_path, controller=controller
+    )
 
 
 def acts_after_command(d: Disturbance) -> bool:
