@@ -27,6 +27,7 @@ __all__ = ["QP_BACKENDS", "QpSolution", "QpSolver"]
 
 QP_BACKENDS = ("daqp", "proxsuite", "qpsolvers:daqp", "qpsolvers:proxqp")
 _INF = 1e30  # DAQP's infinity
+_DAQP_STATUS = {1: "daqp exitflag 1"}  # the usual answer, without formatting it each tick
 
 
 @dataclass(frozen=True)
@@ -57,7 +58,8 @@ class QpSolver:
             import daqp
 
             self._daqp = daqp  # the module: see __reduce__ for copies and pickles
-            self._senses: dict[int, np.ndarray] = {}
+            # Per number of equality rows: DAQP upper and lower bound buffers, senses.
+            self._daqp_bounds: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         elif backend == "proxsuite":
             import proxsuite
 
@@ -87,15 +89,21 @@ class QpSolver:
     ) -> QpSolution:
         """Solve one instance (``A`` may have zero rows only if built with ``n_eq=0``)."""
         if self.backend == "daqp":
-            upper = np.concatenate([np.minimum(ub, _INF), b])
-            lower = np.concatenate([np.maximum(lb, -_INF), b])
-            sense = self._senses.get(A.shape[0])
-            if sense is None:
-                sense = np.zeros(len(upper), dtype=np.int32)
+            bounds = self._daqp_bounds.get(A.shape[0])
+            if bounds is None:
+                m = self.n + A.shape[0]
+                sense = np.zeros(m, dtype=np.int32)
                 sense[self.n :] = 5  # DAQP's flag for an equality row
-                self._senses[A.shape[0]] = sense
+                bounds = (np.empty(m), np.empty(m), sense)
+                self._daqp_bounds[A.shape[0]] = bounds
+            upper, lower, sense = bounds
+            n = self.n
+            np.minimum(ub, _INF, out=upper[:n])
+            np.maximum(lb, -_INF, out=lower[:n])
+            upper[n:] = b
+            lower[n:] = b
             x, _, flag, _ = self._daqp.solve(H, g, A, upper, lower, sense)
-            return QpSolution(np.asarray(x), flag == 1, f"daqp exitflag {flag}")
+            return QpSolution(np.asarray(x), flag == 1, _DAQP_STATUS.get(flag) or f"daqp exitflag {flag}")
         if self.backend == "proxsuite":
             return self._solve_prox(H, g, A, b, lb, ub)
         x = self._qpsolvers.solve_qp(H, g, A=A, b=b, lb=lb, ub=ub, solver=self._name)

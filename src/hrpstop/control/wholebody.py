@@ -129,8 +129,12 @@ class WholeBodyIK:
         # Pieces of the QP that only depend on the gains, built once.
         g = self.gains
         self._momentum_w = g.selection_weights / self.mass  # (6,) rows of A_G / M
+        self._momentum_w_col = self._momentum_w[:, None]
+        self._momentum_w_mass = self._momentum_w * self.mass
         self._upper_v = self._joint_v[self._upper]
         self._posture_w2 = self._posture_w**2
+        self._posture_w2_kp = self._posture_w2 * g.posture
+        self._neg_vel_limit = -self._vel_limit
         lo_u, hi_u = self._q_low[self._upper], self._q_high[self._upper]
         clear = np.minimum(g.posture_clearance, 0.5 * (hi_u - lo_u))
         self._half_sitting_upper = np.clip(
@@ -191,35 +195,39 @@ class WholeBodyIK:
         The arrays are buffers of this IK, overwritten by the next call.
         """
         k_f = self.gains.foot
-        n = len(targets.feet)
-        jac, rhs = self._feet_buffers.get(n) or self._feet_buffers.setdefault(
-            n, (np.empty((6 * n, self.model.nv)), np.empty(6 * n))
-        )
+        feet = targets.feet
+        buffers = self._feet_buffers.get(len(feet))
+        if buffers is None:
+            n = len(feet)
+            buffers = (np.empty((6 * n, self.model.nv)), np.empty(6 * n))
+            self._feet_buffers[n] = buffers
+        jac, rhs = buffers
         rot_ref = self._rot_ref
         data, model, world = self.data, self.model, pin.LOCAL_WORLD_ALIGNED
-        for k, (side, target) in enumerate(targets.feet.items()):
-            frame = self.foot_frames[side]
-            pose = data.oMf[frame]
+        placements, frames, log3 = data.oMf, self.foot_frames, pin.log3
+        i = 0
+        for side, target in feet.items():
+            frame = frames[side]
+            pose = placements[frame]
             rot = pose.rotation
             pose_ref, rate_ref = target.pose_xyz_yaw, target.rate_xyz_yaw
-            _yaw_rotation(float(pose_ref[3]), rot_ref)
-            ref = rot_ref
+            ref = _yaw_rotation(float(pose_ref[3]), rot_ref)
             if target.roll_pitch != (0.0, 0.0):
                 roll, pitch = target.roll_pitch
                 ref = rot_ref @ pin.rpy.rpyToMatrix(roll, pitch, 0.0)
-            i = 6 * k
             rhs[i : i + 3] = rate_ref[:3] + k_f * (pose_ref[:3] - pose.translation)
-            rhs[i + 3 : i + 6] = k_f * (rot @ pin.log3(rot.T @ ref))  # in world
+            rhs[i + 3 : i + 6] = k_f * (rot @ log3(rot.T @ ref))  # in world
             rhs[i + 5] += rate_ref[3]
             jac[i : i + 6] = pin.getFrameJacobian(model, data, frame, world)
+            i += 6
         return jac, rhs
 
     def _waist_task(self, targets: WholeBodyTargets) -> tuple[np.ndarray, np.ndarray]:
         base_rot = self.data.oMi[1].rotation
         ref = _yaw_rotation(float(targets.waist_yaw), self._rot_ref)
         waist_err = base_rot @ pin.log3(base_rot.T @ ref)
-        j_base = pin.getJointJacobian(self.model, self.data, 1, pin.LOCAL_WORLD_ALIGNED)[3:]
-        return j_base, self.gains.waist * waist_err
+        j_base = pin.getJointJacobian(self.model, self.data, 1, pin.LOCAL_WORLD_ALIGNED)
+        return j_base[3:], self.gains.waist * waist_err
 
     def _foot_residual(self, jac: np.ndarray, rhs: np.ndarray, v: np.ndarray, dt: float) -> float:
         err = (jac @ v - rhs).tolist()  # per foot: linear (3), angular (3)
@@ -244,16 +252,16 @@ class WholeBodyIK:
         # Momentum rows (P/M, L/M) = A_G v / M, weighted by S; then the waist rows.
         rows = self._rows  # (9, nv), reused
         r = self._rows_rhs  # (9,)
-        np.multiply(self._momentum_w[:, None], self.data.Ag, out=rows[:6])
+        np.multiply(self._momentum_w_col, self.data.Ag, out=rows[:6])
         r[:3] = targets.com_velocity_in_world + g.com * (targets.com_in_world - self.data.com[0])
         if targets.angular_momentum_in_world is None:
             r[3:6] = 0.0
         else:
             r[3:6] = np.asarray(targets.angular_momentum_in_world, dtype=float) / self.mass
-        r[:6] *= self._momentum_w * self.mass
+        r[:6] *= self._momentum_w_mass
         j_base, b_base = self._waist_task(targets)
-        rows[6:] = g.waist_weight * j_base
-        r[6:] = g.waist_weight * b_base
+        np.multiply(g.waist_weight, j_base, out=rows[6:])
+        np.multiply(g.waist_weight, b_base, out=r[6:])
         H = rows.T @ rows  # (nv, nv)
         H.flat[:: H.shape[0] + 1] += self._h_diag  # damping + diagonal posture rows
         c = -(rows.T @ r)  # (nv,)
@@ -261,10 +269,10 @@ class WholeBodyIK:
         if self._upper.size:
             # Posture rows w_p e_j v = w_p k_p (q_hs - q): contributes -w_p² k_p (q_hs - q).
             q_err = self._half_sitting_upper - qj[self._upper]
-            c[self._upper_v] -= self._posture_w2 * g.posture * q_err
+            c[self._upper_v] -= self._posture_w2_kp * q_err
         # Joint limits as bounds on v: velocity, and position approached at rate γ.
         gamma = min(g.limit_gain, 1.0 / dt)  # [1/s]
-        low = np.maximum(-self._vel_limit, gamma * (self._q_low_m - qj))
+        low = np.maximum(self._neg_vel_limit, gamma * (self._q_low_m - qj))
         high = np.minimum(self._vel_limit, gamma * (self._q_high_m - qj))
         np.minimum(low, high, out=low)  # a joint already outside its range may only come back
         self._lb[self._joint_v] = low
