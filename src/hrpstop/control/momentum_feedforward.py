@@ -153,6 +153,10 @@ class MomentumFeedforward:
 
     def step(self, tick: int) -> tuple[np.ndarray, np.ndarray]:
         """Advance the second stage to ``tick``; return its CoM offset [m] and velocity [m/s]."""
-        window = self.window(tick)
+        start = tick - self._start
+        if 0 <= start and start + self.n_preview + 1 <= self._delta.shape[0]:
+            window = self._delta[start : start + self.n_preview + 1]  # inside the prediction
+        else:
+            window = self.window(tick)
         state = self.controller.step(window[0], window)
         return state[0].copy(), state[1].copy()
