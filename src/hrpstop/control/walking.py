@@ -225,11 +225,11 @@ class WalkingController:
         for side, traj in self.feet.items():
             pose, rate = sampled[side]
             corr = self._corrections.get(side)
-            roll_pitch = np.zeros(2)
+            roll, pitch = 0.0, 0.0  # [rad] added about the sole's x and y
             if corr is not None:
                 pose = pose.copy()
                 pose[2] += corr.dz
-                roll_pitch += (corr.roll, corr.pitch)
+                roll, pitch = roll + float(corr.roll), pitch + float(corr.pitch)
             if self.touchdown is not None:
                 swing = traj.last_swing(t)
                 if swing is not None:
@@ -246,14 +246,17 @@ class WalkingController:
                 pose, extra = self.landing.correct(
                     side, self._swing_phase(side, t), pose, sampled[other][0][:3]
                 )
-                roll_pitch += extra
-            if roll_pitch.any():
-                feet[side] = FootTarget(pose, rate, (float(roll_pitch[0]), float(roll_pitch[1])))
+                roll, pitch = roll + float(extra[0]), pitch + float(extra[1])
+            if roll or pitch:
+                feet[side] = FootTarget(pose, rate, (roll, pitch))
             else:
                 feet[side] = FootTarget(pose, rate)
         dc, dc_rate = self._com_offset
-        com = np.array([*(sample.com_in_world + dc), self.com_height])
-        com_vel = np.array([*(sample.com_velocity_in_world + dc_rate), 0.0])
+        com = np.empty(3)
+        np.add(sample.com_in_world, dc, out=com[:2])
+        com[2] = self.com_height
+        com_vel = np.zeros(3)
+        np.add(sample.com_velocity_in_world, dc_rate, out=com_vel[:2])
         yaw = 0.5 * (feet["left"].pose_xyz_yaw[3] + feet["right"].pose_xyz_yaw[3])
         targets = WholeBodyTargets(com, com_vel, feet, yaw)
         result = self.ik.solve(targets, self.dt)
