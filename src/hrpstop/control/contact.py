@@ -43,13 +43,13 @@ class ContactHysteresis:
         Returns:
             Per foot ``"touchdown"``, ``"liftoff"`` or None.
         """
-        fz = np.asarray(normal_force, dtype=float)
+        fz = np.asarray(normal_force, dtype=float).tolist()
         events: list[str | None] = [None, None]
-        for k in range(2):
-            if self.state[k] and not fz[k] > self.off:  # NaN counts as unloaded
+        for k, in_contact in enumerate(self.state.tolist()):
+            if in_contact and not fz[k] > self.off:  # NaN counts as unloaded
                 self.state[k] = False
                 events[k] = "liftoff"
-            elif not self.state[k] and fz[k] > self.on:
+            elif not in_contact and fz[k] > self.on:
                 self.state[k] = True
                 events[k] = "touchdown"
         return events[0], events[1]

@@ -125,7 +125,7 @@ def base_roll_pitch(quat_wxyz: np.ndarray) -> np.ndarray:
     The horizontal part of the rotation that takes the world z axis onto the
     waist's z axis: (roll, pitch) > 0 when the waist leans toward -y / +x.
     """
-    w, x, y, z = (float(v) for v in quat_wxyz)
+    w, x, y, z = np.asarray(quat_wxyz, dtype=float).tolist()
     # Waist z axis in the world (third column of the rotation matrix).
     zx = 2.0 * (x * z + w * y)
     zy = 2.0 * (y * z - w * x)
@@ -180,7 +180,7 @@ class Stabilizer:
         self.ankle_stiffness = ankle_stiffness
         self.tilt = {"left": np.zeros(2), "right": np.zeros(2)}  # (roll, pitch) [rad]
         self.dz = 0.0  # z_left - z_right offset [m]
-        self._last_com: np.ndarray | None = None
+        self._last_com: tuple[float, float] | None = None  # (x, y) [m]
         self.com_velocity = np.zeros(2)  # filtered measured CoM velocity [m/s]
         self.desired_zmp = np.zeros(2)
         self.desired_share = {"left": 0.5, "right": 0.5}  # [1] of the vertical force, per foot
@@ -189,11 +189,10 @@ class Stabilizer:
         self.contact = ContactHysteresis(g.contact_on * self.weight, g.contact_off * self.weight)
         self.contact.state[:] = True  # the robot starts standing on both feet
 
-    def _clip_into_sole(self, point_in_sole: np.ndarray, margin: float = 0.01) -> np.ndarray:
+    def _sole_box(self, margin: float) -> tuple[float, float, float]:
+        """The sole's box ``margin`` inside its edges: back and front x, half-width [m]."""
         back, front = -self.sole.ankle_to_heel + margin, self.sole.ankle_to_toe - margin
-        half = 0.5 * self.sole.width - margin
-        x, y = float(point_in_sole[0]), float(point_in_sole[1])
-        return np.array([min(max(x, back), front), min(max(y, -half), half)])
+        return back, front, 0.5 * self.sole.width - margin
 
     def update(
         self,
@@ -214,42 +213,57 @@ class Stabilizer:
             feet_xy_yaw: Each foot's target (x, y, yaw).
             swinging: Whether each foot is in its swing.
         """
+        # The 2-D vectors are Python floats (a numpy call on two numbers costs more than
+        # the arithmetic), except in the matrix and dot products: numpy's BLAS may fuse
+        # their multiply-adds, so they stay numpy's, whose results these are.
         g = self.gains
-        dt = self.dt
-        com = meas.com_in_world[:2]
-        raw = np.zeros(2) if self._last_com is None else (com - self._last_com) / dt
-        first = self._last_com is None
-        self._last_com = com.copy()
-        a = g.velocity_filter
-        self.com_velocity = raw if first else a * raw + (1 - a) * self.com_velocity
+        dt, omega = self.dt, self.omega
+        com_x, com_y = _xy(meas.com_in_world)
+        if self._last_com is None:
+            vel_x, vel_y = 0.0, 0.0
+        else:
+            a = g.velocity_filter
+            last_x, last_y = self._last_com
+            vel_x, vel_y = self.com_velocity.tolist()
+            vel_x = a * ((com_x - last_x) / dt) + (1 - a) * vel_x
+            vel_y = a * ((com_y - last_y) / dt) + (1 - a) * vel_y
+        self._last_com = (com_x, com_y)
+        self.com_velocity = np.array([vel_x, vel_y])
         fz = np.asarray(meas.normal_force, dtype=float)
         self.contact.update(fz)
-        loaded = {s: bool(self.contact.state[i]) and not swinging[s] for i, s in enumerate(SIDES)}
+        fz = fz.tolist()
+        loaded = {s: on and not swinging[s] for s, on in zip(SIDES, self.contact.state.tolist())}
         both = loaded["left"] and loaded["right"]
         # 1. DCM feedback.
-        dcm_err = (com + self.com_velocity / self.omega) - (com_ref + com_vel_ref / self.omega)
-        p_d = zmp_ref + g.dcm * dcm_err
+        ref_x, ref_y = _xy(com_ref)
+        ref_vx, ref_vy = _xy(com_vel_ref)
+        zmp_x, zmp_y = _xy(zmp_ref)
+        p_x = zmp_x + g.dcm * ((com_x + vel_x / omega) - (ref_x + ref_vx / omega))
+        p_y = zmp_y + g.dcm * ((com_y + vel_y / omega) - (ref_y + ref_vy / omega))
         # 2. Wrench distribution: each loaded foot's desired CoP inside its sole, and the
         # vertical-force split that brings the combined CoP closest to p_d.
+        back, front, half = self._sole_box(g.cop_margin)
         rot_t, cops = {}, {}
         for side in SIDES:
-            x, y, yaw = feet_xy_yaw[side]
+            x, y, yaw = np.asarray(feet_xy_yaw[side], dtype=float).tolist()
             c, s_ = math.cos(yaw), math.sin(yaw)
             rot_t[side] = np.array([[c, s_], [-s_, c]])  # world -> sole (2-D)
-            origin = np.array([x, y])
-            local = self._clip_into_sole(rot_t[side] @ (p_d - origin), g.cop_margin)
-            cops[side] = origin + rot_t[side].T @ local
+            local_x, local_y = (rot_t[side] @ np.array([p_x - x, p_y - y])).tolist()
+            local = np.array([min(max(local_x, back), front), min(max(local_y, -half), half)])
+            cops[side] = np.array([x, y]) + rot_t[side].T @ local
         if both:
             seg = cops["right"] - cops["left"]
             alpha = float(
-                np.clip(np.dot(p_d - cops["left"], seg) / max(np.dot(seg, seg), 1e-9), 0.0, 1.0)
+                np.dot(np.array([p_x, p_y]) - cops["left"], seg) / max(np.dot(seg, seg), 1e-9)
             )  # share of the right foot
+            alpha = min(max(alpha, 0.0), 1.0)
             alpha = min(max(alpha, g.min_share), 1.0 - g.min_share)
-            p_d = cops["left"] + alpha * seg
+            (left_x, left_y), (seg_x, seg_y) = cops["left"].tolist(), seg.tolist()
+            p_d = np.array([left_x + alpha * seg_x, left_y + alpha * seg_y])
         else:
             alpha = 0.0 if loaded["left"] else 1.0
             support = "left" if loaded["left"] else "right"
-            p_d = cops[support] if (loaded["left"] or loaded["right"]) else p_d
+            p_d = cops[support] if (loaded["left"] or loaded["right"]) else np.array([p_x, p_y])
         self.desired_zmp = p_d
         share = {"left": 1.0 - alpha, "right": alpha}
         # The desired vertical-force share of each foot (none when nothing is loaded).
@@ -265,37 +279,46 @@ class Stabilizer:
             self.dz -= dt * self.dz / g.force_leak
         self.dz = min(max(float(self.dz), -g.max_dz), g.max_dz)
         # 5. Body inclination from the IMU (world axes).
-        lean = np.zeros(2)
-        if g.attitude > 0 and meas.base_orientation_in_world is not None:
-            lean = base_roll_pitch(meas.base_orientation_in_world)
+        if g.attitude > 0:
+            quat = meas.base_orientation_in_world
+            lean = np.zeros(2) if quat is None else base_roll_pitch(quat)
+            fz_total = max(sum(f for f, s in zip(fz, SIDES) if loaded[s]), 1e-9)
+        cop_gain = g.cop / (self.ankle_stiffness * g.cop_time)  # [rad/s] / [N m]
         out = {}
-        fz_total = max(sum(float(fz[i]) for i, s in enumerate(SIDES) if loaded[s]), 1e-9)
         for i, side in enumerate(SIDES):
-            tilt = self.tilt[side]
-            rate = np.zeros(2)
+            rate_x, rate_y = 0.0, 0.0  # sole tilt rate (roll, pitch) [rad/s]
             leak = g.cop_leak
-            cop_meas = meas.foot_zmp_in_world[i]
             if loaded[side]:
                 self.desired_cop[side] = cops[side]
                 # 4. Damping control: CoP toward the toe (err_x > 0) -> toe up (pitch < 0);
                 # toward the left edge (err_y > 0) -> left edge up (roll > 0).
-                if g.cop > 0 and np.all(np.isfinite(cop_meas)) and fz[i] > 0:
-                    err = rot_t[side] @ (cop_meas - cops[side])
-                    torque_err = fz[i] * err  # [N m]
-                    rate += (g.cop / (self.ankle_stiffness * g.cop_time)) * np.array(
-                        [torque_err[1], -torque_err[0]]
-                    )
+                cop_meas = meas.foot_zmp_in_world[i]
+                finite = math.isfinite(cop_meas[0]) and math.isfinite(cop_meas[1])
+                if g.cop > 0 and finite and fz[i] > 0:
+                    err_x, err_y = (rot_t[side] @ (cop_meas - cops[side])).tolist()
+                    rate_x += cop_gain * (fz[i] * err_y)  # fz · err: torque error [N m]
+                    rate_y += cop_gain * -(fz[i] * err_x)
                 # 5. The waist leans forward (pitch > 0): pitch the sole target forward
                 # too, which rotates the real body back about the flat foot.
                 if g.attitude > 0:
-                    w = fz[i] / fz_total
-                    rate += g.attitude * w * (rot_t[side] @ lean)
+                    w = g.attitude * (fz[i] / fz_total)
+                    lean_x, lean_y = (rot_t[side] @ lean).tolist()
+                    rate_x += w * lean_x
+                    rate_y += w * lean_y
                     leak = min(leak, g.attitude_leak)
             else:
-                self.desired_cop[side] = np.full(2, np.nan)
+                self.desired_cop[side] = np.array([np.nan, np.nan])
                 leak = min(leak, g.attitude_leak, 0.05)  # an unloaded foot goes flat quickly
-            tilt += dt * (rate - tilt / leak)
-            np.clip(tilt, -g.max_tilt, g.max_tilt, out=tilt)
+            tilt = self.tilt[side]
+            roll, pitch = tilt.tolist()
+            roll = min(max(roll + dt * (rate_x - roll / leak), -g.max_tilt), g.max_tilt)
+            pitch = min(max(pitch + dt * (rate_y - pitch / leak), -g.max_tilt), g.max_tilt)
+            tilt[0], tilt[1] = roll, pitch
             dz = 0.5 * self.dz if side == "left" else -0.5 * self.dz
-            out[side] = FootCorrection(dz=dz, roll=float(tilt[0]), pitch=float(tilt[1]))
+            out[side] = FootCorrection(dz=dz, roll=roll, pitch=pitch)
         return out
+
+
+def _xy(v: np.ndarray) -> tuple[float, float]:
+    """The first two components of ``v`` as Python floats."""
+    return float(v[0]), float(v[1])
