@@ -7,6 +7,7 @@ a sole touches the floor.
 
 from __future__ import annotations
 
+from collections.abc import Collection, Iterable
 from dataclasses import dataclass
 
 import mujoco
@@ -14,7 +15,7 @@ import numpy as np
 
 from hrpstop.errors import check_positive
 
-__all__ = ["FallCriteria", "floor_contact_reason"]
+__all__ = ["FallCriteria", "floor_contact_reason", "floor_pairs_reason"]
 
 
 @dataclass(frozen=True)
@@ -52,10 +53,17 @@ def floor_contact_reason(
     ncon = data.ncon
     if not ncon:
         return None
-    soles = set(np.asarray(sole_geoms).tolist())
-    for g1, g2 in zip(
+    pairs = zip(
         data.contact.geom1[:ncon].tolist(), data.contact.geom2[:ncon].tolist(), strict=True
-    ):  # a handful of contacts: plain Python beats array calls here
+    )  # a handful of contacts: plain Python beats array calls here
+    return floor_pairs_reason(model, pairs, floor, set(np.asarray(sole_geoms).tolist()))
+
+
+def floor_pairs_reason(
+    model: mujoco.MjModel, pairs: Iterable[tuple[int, int]], floor: int, soles: Collection[int]
+) -> str | None:
+    """:func:`floor_contact_reason` of the contacts' (geom1, geom2) pairs and the sole geom ids."""
+    for g1, g2 in pairs:
         other = g2 if g1 == floor else g1 if g2 == floor else None
         if other is not None and other not in soles:
             return f"{model.geom(other).name or other} touched the floor"

@@ -32,7 +32,9 @@ __all__ = [
     "FootMeasurement",
     "contact_cop_in_world",
     "convex_hull",
+    "convex_hull_vertices",
     "point_margin_in_polygon",
+    "polygon_margin",
     "signed_distance_to_polygon",
     "support_polygon_in_world",
     "zmp_on_plane",
@@ -231,26 +233,35 @@ def contact_cop_in_world(
 def convex_hull(points: np.ndarray) -> np.ndarray:
     """Convex hull of 2-D points (n, 2), counter-clockwise, no repeated vertex (Andrew's chain).
 
-    On tuples of floats: it runs every tick on the 8 corners of two soles.
+    On tuples of floats (:func:`convex_hull_vertices`): it runs every tick on the 8
+    corners of two soles.
     """
-    pts = sorted(set(map(tuple, np.asarray(points, dtype=float).reshape(-1, 2).tolist())))
+    vertices = convex_hull_vertices(np.asarray(points, dtype=float).reshape(-1, 2).tolist())
+    return np.array(vertices, dtype=float).reshape(-1, 2)
+
+
+def convex_hull_vertices(points: list[list[float]]) -> list[tuple[float, float]]:
+    """:func:`convex_hull` of plain (x, y) pairs, as a list of (x, y) tuples [m]."""
+    pts = sorted(set(map(tuple, points)))
     if len(pts) < 3:
-        return np.array(pts, dtype=float).reshape(-1, 2)
+        return pts
+    lower = _hull_chain(pts)
+    upper = _hull_chain(pts[::-1])
+    return lower[:-1] + upper[:-1]
 
-    def chain(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
-        out: list[tuple[float, float]] = []
-        for p in seq:
-            while len(out) >= 2:
-                a, b = out[-2], out[-1]
-                if (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) > 1e-15:
-                    break
-                out.pop()
-            out.append(p)
-        return out
 
-    lower = chain(pts)
-    upper = chain(pts[::-1])
-    return np.array(lower[:-1] + upper[:-1])
+def _hull_chain(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """One chain of Andrew's algorithm: keeps only left turns along ``seq``."""
+    out: list[tuple[float, float]] = []
+    for p in seq:
+        px, py = p
+        while len(out) >= 2:
+            (ax, ay), (bx, by) = out[-2], out[-1]
+            if (bx - ax) * (py - ay) - (by - ay) * (px - ax) > 1e-15:
+                break
+            out.pop()
+        out.append(p)
+    return out
 
 
 def signed_distance_to_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
@@ -284,14 +295,19 @@ def point_margin_in_polygon(point: np.ndarray, polygon: np.ndarray) -> float:
     The same arithmetic in the same order (the results are equal to the bit); it
     runs every control tick, where a dozen small array calls cost more than the sums.
     """
-    x, y = float(point[0]), float(point[1])
-    corners = np.asarray(polygon, dtype=float).tolist()
-    if not corners:
+    return polygon_margin(
+        float(point[0]), float(point[1]), np.asarray(polygon, dtype=float).tolist()
+    )
+
+
+def polygon_margin(x: float, y: float, vertices: list[list[float]]) -> float:
+    """:func:`point_margin_in_polygon` of the point (x, y) and the (x, y) pairs of a polygon [m]."""
+    if not vertices:
         return -math.inf
     inside = True
     inward_min = math.inf
     dist_min = math.inf
-    for (ax, ay), (bx, by) in zip(corners, corners[1:] + corners[:1], strict=True):
+    for (ax, ay), (bx, by) in zip(vertices, vertices[1:] + vertices[:1], strict=True):
         ex, ey = bx - ax, by - ay
         length = math.sqrt(ex * ex + ey * ey)
         if not length > 0:
@@ -299,10 +315,13 @@ def point_margin_in_polygon(point: np.ndarray, polygon: np.ndarray) -> float:
         rx, ry = x - ax, y - ay
         inward = (ex * ry - ey * rx) / length
         inside = inside and inward >= 0
-        inward_min = min(inward_min, inward)
+        if inward < inward_min:  # min(inward_min, inward)
+            inward_min = inward
         t = min(max((rx * ex + ry * ey) / (length * length), 0.0), 1.0)
         dx, dy = x - (ax + t * ex), y - (ay + t * ey)
-        dist_min = min(dist_min, math.sqrt(dx * dx + dy * dy))
+        dist = math.sqrt(dx * dx + dy * dy)
+        if dist < dist_min:  # min(dist_min, dist)
+            dist_min = dist
     return inward_min if inside else -dist_min
 
 

@@ -10,6 +10,9 @@ What counts as a fall is :class:`hrpstop.sim.failure.FallCriteria`.
 
 from __future__ import annotations
 
+import math
+from typing import NamedTuple
+
 import mujoco
 import numpy as np
 
@@ -18,8 +21,8 @@ from hrpstop.errors import ConfigError, SimulationError
 from hrpstop.robots import loading
 from hrpstop.robots.description import RobotDescription
 from hrpstop.robots.measurement import Measurement
-from hrpstop.sim.failure import FallCriteria, floor_contact_reason
-from hrpstop.sim.sensing import FeetSensing, convex_hull, point_margin_in_polygon
+from hrpstop.sim.failure import FallCriteria, floor_contact_reason, floor_pairs_reason
+from hrpstop.sim.sensing import FeetSensing, convex_hull_vertices, polygon_margin
 
 __all__ = ["Simulator"]
 
@@ -31,6 +34,24 @@ def _cross(a: list[float], b: list[float]) -> tuple[float, float, float]:
         a[2] * b[0] - a[0] * b[2],
         a[0] * b[1] - a[1] * b[0],
     )
+
+
+_NAN_XY = (math.nan, math.nan)
+
+
+def _foot_zmp_array(zmp: list[tuple[float, float] | None]) -> np.ndarray:
+    """Per-foot ZMPs (None: unloaded) as the (2, 2) array of :class:`Measurement`, NaN unloaded."""
+    return np.array([_NAN_XY if z is None else z for z in zmp])
+
+
+class _FeetReading(NamedTuple):
+    """One tick's foot quantities (left, right), plain floats in the world frame."""
+
+    force: list[list[float]]  # ground reaction force on each foot [N]
+    zmp: list[tuple[float, float] | None]  # each foot's ZMP on its sole plane [m]; None unloaded
+    contact: list[bool]  # the sole touches the floor with at least MIN_NORMAL_FORCE
+    corners: list[list[list[float]]]  # the sole's 4 bottom corners (x, y), CCW [m]
+    contact_pairs: list[tuple[int, int]]  # (geom1, geom2) of every MuJoCo contact
 
 
 class Simulator:
@@ -93,35 +114,37 @@ class Simulator:
                 f"robot {robot.name!r}: actuator order {actuated} differs from joint_names"
             )
         self._base_body = self.model.body(robot.base_body).id
+        self._joint_qpos_adr = self.model.jnt_qposadr[self.model.actuator_trnid[:, 0]]
         self._floor = self.sensing.floor_geom
         self._sole_geoms = {self.model.geom(f.sole_geom).id for f in robot.feet}
         self._sole_geom_ids = np.array(sorted(self._sole_geoms))
         self._nominal_base_height = robot.base_height
         self._kv_over_kp = np.array([g.kv / g.kp for g in robot.servo_gains])
         self._no_feed = np.zeros(self.model.nu)  # the feed-forward without rate references
+        self._ramp = np.empty(self.model.nu)  # step's work buffer [rad]
         self._fast = self._fast_tables()
 
     def _fast_tables(self) -> dict:
-        """Ids and constants of :meth:`_feet_fast`, read once (as FeetSensing reads them)."""
+        """Ids and constants of :meth:`_read_feet`, read once (as FeetSensing reads them)."""
         from hrpstop.sim.sensing import MIN_NORMAL_FORCE
 
         m = self.model
         ft = [m.site(f.ankle_ft_site).id for f in self.robot.feet]
         bodies = [m.body(f.foot_body).id for f in self.robot.feet]
         sole_geom = np.array([m.geom(f.sole_geom).id for f in self.robot.feet])
-        f_adr = [int(m.sensor(f.force_sensor).adr[0]) for f in self.robot.feet]
-        t_adr = [int(m.sensor(f.torque_sensor).adr[0]) for f in self.robot.feet]
+        gravity = float(np.linalg.norm(m.opt.gravity))
         signs = np.array([[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1]], dtype=float)
         return {
             "ft_site": np.array(ft),
-            "sole_site": np.array([m.site(f.sole_site).id for f in self.robot.feet]),
-            "force_idx": np.concatenate([np.arange(a, a + 3) for a in f_adr]),
-            "torque_idx": np.concatenate([np.arange(a, a + 3) for a in t_adr]),
-            "foot_mass": np.array([m.body_subtreemass[b] for b in bodies]),
-            "com_in_sensor": [  # per foot, plain floats (see _feet_fast)
+            "ft_site_list": ft,
+            "sole_site_list": [m.site(f.sole_site).id for f in self.robot.feet],
+            "force_adr": [int(m.sensor(f.force_sensor).adr[0]) for f in self.robot.feet],
+            "torque_adr": [int(m.sensor(f.torque_sensor).adr[0]) for f in self.robot.feet],
+            # Per foot, m_foot (-g) [N]: times the site's world z axis, the weight in the site.
+            "weight_scale": [mass * (-gravity) for mass in m.body_subtreemass[bodies].tolist()],
+            "com_in_sensor": [  # per foot, plain floats (see _read_feet)
                 (m.body_ipos[b] - m.site_pos[s]).tolist() for b, s in zip(bodies, ft, strict=True)
             ],
-            "gravity": float(np.linalg.norm(m.opt.gravity)),
             "sole_geom": sole_geom,
             "sole_geom_list": sole_geom.tolist(),
             "corner_local": signs[None] * m.geom_size[sole_geom][:, None, :],  # (2, 4, 3)
@@ -142,8 +165,7 @@ class Simulator:
 
     def joint_angles(self) -> np.ndarray:
         """Measured actuated joint angles in ``robot.joint_names`` order [rad]."""
-        adr = self.model.jnt_qposadr[self.model.actuator_trnid[:, 0]]
-        return self.data.qpos[adr].copy()
+        return self.data.qpos[self._joint_qpos_adr]  # indexing by an array copies
 
     def step(self, joint_refs: np.ndarray, joint_velocity_refs: np.ndarray | None = None) -> None:
         """Send joint-angle (and optionally rate) references and advance one control period.
@@ -154,42 +176,51 @@ class Simulator:
         joints do not lag their references by ``kv q̇ / kp``.
         """
         refs = np.asarray(joint_refs, dtype=float)
-        if refs.shape != (self.model.nu,) or not np.all(np.isfinite(refs)):
+        if refs.shape != self._no_feed.shape or not np.isfinite(refs).all():
             raise SimulationError(
                 f"joint references must be {self.model.nu} finite angles; got shape {refs.shape}"
             )
         feed = self._no_feed
         if joint_velocity_refs is not None:
             feed = self._kv_over_kp * np.asarray(joint_velocity_refs, dtype=float)
+        model, data = self.model, self.data
+        ctrl = data.ctrl  # the servo inputs, written in place below
         if not self.interpolate or self._last_refs is None:
-            self.data.ctrl[:] = refs + feed
-            mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+            np.add(refs, feed, out=ctrl)
+            mujoco.mj_step(model, data, nstep=self.n_substeps)
         elif self.ramp_feedforward:
-            # The whole servo input ramps: reference and feed-forward together.
+            # The whole servo input ramps: reference and feed-forward together,
+            # ctrl = start + (end - start) (i / n).
             start = self._last_refs + (
                 self._no_feed if self._last_feed is None else self._last_feed
             )
-            end = refs + feed
+            rise = (refs + feed) - start
+            ramp = self._ramp
             n = self.n_substeps
             for i in range(1, n + 1):
-                self.data.ctrl[:] = start + (end - start) * (i / n)
-                mujoco.mj_step(self.model, self.data)
+                np.multiply(rise, i / n, out=ramp)
+                np.add(start, ramp, out=ctrl)
+                mujoco.mj_step(model, data)
         else:
             # First-order hold: the reference moves from the last one to the new one over
             # the period, instead of jumping at its start. With the jump (zero-order hold)
             # a stiff servo sees a sawtooth error of amplitude q̇ · control_dt each period,
             # which on kairo's legs (kp 30000) makes the ground force swing between about
             # 650 N and 250 N within every 5 ms (and the end-of-period F/T sample reads
-            # the low end).
+            # the low end). ctrl = last + (refs - last) (i / n) + feed.
             last = self._last_refs
+            rise = refs - last
+            ramp = self._ramp
             n = self.n_substeps
             for i in range(1, n + 1):
-                self.data.ctrl[:] = last + (refs - last) * (i / n) + feed
-                mujoco.mj_step(self.model, self.data)
+                np.multiply(rise, i / n, out=ramp)
+                np.add(last, ramp, out=ramp)
+                np.add(ramp, feed, out=ctrl)
+                mujoco.mj_step(model, data)
         self._last_refs = refs.copy()
         self._last_feed = feed  # a fresh array each tick (or the shared zeros): no copy
-        if not np.all(np.isfinite(self.data.qacc)):
-            raise SimulationError(f"the physics diverged at t={self.data.time:.3f} s")
+        if not np.isfinite(data.qacc).all():
+            raise SimulationError(f"the physics diverged at t={data.time:.3f} s")
 
     @property
     def joint_refs(self) -> np.ndarray | None:
@@ -214,52 +245,75 @@ class Simulator:
     def _illegal_contact(self) -> str | None:
         return floor_contact_reason(self.model, self.data, self._floor, self._sole_geom_ids)
 
-    def _feet_fast(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Ground force in world (2, 3), per-foot ZMP (2, 2), contact (2,), corners (2, 4, 2).
+    def _read_feet(self) -> _FeetReading:
+        """This tick's foot quantities in plain floats (see :class:`_FeetReading`).
 
         The same quantities as :class:`~hrpstop.sim.sensing.FeetSensing` computes
-        (a test holds them equal to 1e-12), in a handful of array operations: the
-        measurement runs every 5 ms tick and was half of the closed loop's cost.
+        (a test holds them equal to 1e-12): the measurement runs every 5 ms tick and
+        was half of the closed loop's cost, so the per-element sums and products run
+        on Python floats and only the rotations stay array operations.
         """
         d = self.data
         f = self._fast
-        rot = d.site_xmat[f["ft_site"]].reshape(2, 3, 3)  # site -> world
-        sensed_f = d.sensordata[f["force_idx"]].reshape(2, 3)
-        sensed_t = d.sensordata[f["torque_idx"]].reshape(2, 3)
-        weight = f["foot_mass"][:, None] * (-f["gravity"]) * rot[:, 2, :]  # (2, 3) in site
-        force_s = -sensed_f - weight
-        # The cross products on plain floats: a handful of sums, cheaper than array calls.
-        torque_s = -sensed_t - np.array(
-            [_cross(c, w) for c, w in zip(f["com_in_sensor"], weight.tolist(), strict=True)]
-        )
-        force_w = np.einsum("kij,kj->ki", rot, force_s)
-        torque_w = np.einsum("kij,kj->ki", rot, torque_s)
-        pos = d.site_xpos[f["ft_site"]].tolist()
-        z0 = d.site_xpos[f["sole_site"], 2].tolist()
-        zmp = np.full((2, 2), np.nan)
-        for k, (force, torque) in enumerate(zip(force_w.tolist(), torque_w.tolist(), strict=True)):
-            moment = _cross(pos[k], force)
+        rot = d.site_xmat.take(f["ft_site"], axis=0)  # (2, 9) site -> world, row-major
+        rows = rot.tolist()
+        sensed = d.sensordata.tolist()
+        force_s, torque_s = [], []
+        for k in range(2):
+            scale, r = f["weight_scale"][k], rows[k]
+            weight = [scale * r[6], scale * r[7], scale * r[8]]  # the foot's weight, site frame
+            fa, ta = f["force_adr"][k], f["torque_adr"][k]
+            force_s.append([-sensed[fa + j] - weight[j] for j in range(3)])
+            moment = _cross(f["com_in_sensor"][k], weight)
+            torque_s.append([-sensed[ta + j] - moment[j] for j in range(3)])
+        rot = rot.reshape(2, 3, 3)
+        force_w = np.einsum("kij,kj->ki", rot, np.array(force_s)).tolist()
+        torque_w = np.einsum("kij,kj->ki", rot, np.array(torque_s)).tolist()  # about the site
+        site_pos = d.site_xpos.tolist()
+        zmp: list[tuple[float, float] | None] = [None, None]
+        for k, (force, torque) in enumerate(zip(force_w, torque_w, strict=True)):
+            moment = _cross(site_pos[f["ft_site_list"][k]], force)
             tau_x, tau_y = torque[0] + moment[0], torque[1] + moment[1]
             fz = force[2]
             if fz > 0:
-                zmp[k] = ((z0[k] * force[0] - tau_y) / fz, (tau_x + z0[k] * force[1]) / fz)
+                z0 = site_pos[f["sole_site_list"][k]][2]
+                zmp[k] = ((z0 * force[0] - tau_y) / fz, (tau_x + z0 * force[1]) / fz)
         normal = [0.0, 0.0]
+        pairs: list[tuple[int, int]] = []
         ncon = d.ncon
         if ncon:
+            contacts = d.contact
+            pairs = list(
+                zip(contacts.geom1[:ncon].tolist(), contacts.geom2[:ncon].tolist(), strict=True)
+            )
             floor, wrench, soles = f["floor"], f["wrench"], f["sole_geom_list"]
-            for i, (g1, g2) in enumerate(
-                zip(d.contact.geom1[:ncon].tolist(), d.contact.geom2[:ncon].tolist(), strict=True)
-            ):
+            for i, (g1, g2) in enumerate(pairs):
                 other = g2 if g1 == floor else g1 if g2 == floor else None
                 if other in soles:
                     mujoco.mj_contactForce(self.model, d, i, wrench)
                     normal[soles.index(other)] += float(wrench[0])
-        contact = np.array(normal) >= f["min_normal"]
-        grot = d.geom_xmat[f["sole_geom"]].reshape(2, 3, 3)
-        corners = d.geom_xpos[f["sole_geom"]][:, None, :2] + np.einsum(
-            "kij,knj->kni", grot[:, :2, :], f["corner_local"]
+        min_normal = f["min_normal"]
+        grot = d.geom_xmat.take(f["sole_geom"], axis=0).reshape(2, 3, 3)
+        offsets = np.einsum("kij,knj->kni", grot[:, :2, :], f["corner_local"]).tolist()
+        centres = d.geom_xpos.take(f["sole_geom"], axis=0).tolist()
+        corners = [
+            [[cx + ox, cy + oy] for ox, oy in offset]
+            for (cx, cy, _), offset in zip(centres, offsets, strict=True)
+        ]
+        return _FeetReading(force_w, zmp, [n >= min_normal for n in normal], corners, pairs)
+
+    def _feet_fast(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Ground force in world (2, 3), per-foot ZMP (2, 2), contact (2,), corners (2, 4, 2).
+
+        :meth:`_read_feet` as arrays, the form :meth:`_reference_feet` returns.
+        """
+        feet = self._read_feet()
+        return (
+            np.array(feet.force),
+            _foot_zmp_array(feet.zmp),
+            np.array(feet.contact),
+            np.array(feet.corners),
         )
-        return force_w, zmp, contact, corners
 
     def _reference_feet(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """What :meth:`_feet_fast` computes, through :class:`~hrpstop.sim.sensing.FeetSensing`."""
@@ -283,38 +337,53 @@ class Simulator:
     def measure(self) -> Measurement:
         """Read the sensors and the contact state."""
         d = self.data
-        force_w, foot_zmp, contact, corners = self._feet_fast()
-        if contact.all():
-            polygon = convex_hull(corners.reshape(-1, 2))
-        elif contact.any():
-            polygon = corners[int(np.argmax(contact))]  # a box sole's corners are already CCW
+        feet = self._read_feet()
+        left, right = feet.contact
+        if left and right:
+            vertices = convex_hull_vertices(feet.corners[0] + feet.corners[1])
+        elif left or right:
+            vertices = feet.corners[0 if left else 1]  # a box sole's corners are already CCW
         else:
-            polygon = np.empty((0, 2))
+            vertices = []
+        polygon = np.array(vertices, dtype=float).reshape(-1, 2)
         # Combine only the feet that touch the floor: a swinging foot's sensor reads
-        # the foot's own inertia, which is not a ground reaction.
-        fz = force_w[:, 2]
-        loaded = contact & (fz > 0) & np.all(np.isfinite(foot_zmp), axis=1)
-        if loaded.any():
-            w = fz[loaded]
-            zmp = (w[:, None] * foot_zmp[loaded]).sum(axis=0) / w.sum()
+        # the foot's own inertia, which is not a ground reaction. The sums start at
+        # 0.0 as NumPy's do (sum(w z) / sum(w) over the loaded feet).
+        weight_sum = moment_x = moment_y = 0.0
+        loaded = False
+        for on, force, foot_zmp in zip(feet.contact, feet.force, feet.zmp, strict=True):
+            w = force[2]
+            if on and w > 0 and foot_zmp is not None:
+                zx, zy = foot_zmp
+                if math.isfinite(zx) and math.isfinite(zy):
+                    loaded = True
+                    moment_x += w * zx
+                    moment_y += w * zy
+                    weight_sum += w
+        if loaded:
+            zmp_x, zmp_y = moment_x / weight_sum, moment_y / weight_sum
         else:
-            zmp = np.full(2, np.nan)
-        if polygon.shape[0] >= 3 and np.all(np.isfinite(zmp)):
-            margin = point_margin_in_polygon(zmp, polygon)
+            zmp_x = zmp_y = math.nan
+        finite = math.isfinite(zmp_x) and math.isfinite(zmp_y)
+        if len(vertices) >= 3 and finite:
+            margin = polygon_margin(zmp_x, zmp_y, vertices)
         else:
-            margin = -np.inf if polygon.shape[0] < 3 else float("nan")
-        base_pos = d.xpos[self._base_body].copy()
-        zaxis = d.xmat[self._base_body].reshape(3, 3)[:, 2]
-        tilt = float(np.arccos(np.clip(zaxis[2], -1.0, 1.0)))
+            margin = -math.inf if len(vertices) < 3 else math.nan
+        body = self._base_body
+        base_pos = d.xpos[body].copy()
+        cos_tilt = float(d.xmat[body, 8])  # world z of the waist's z axis
+        tilt = float(np.arccos(min(max(cos_tilt, -1.0), 1.0)))
         reason = self.fall.base_reason(base_pos[2], self._nominal_base_height, tilt)
         if reason is None:
-            reason = self._illegal_contact()
+            reason = floor_pairs_reason(
+                self.model, feet.contact_pairs, self._floor, self._sole_geoms
+            )
         return Measurement(
             time=float(d.time),
-            zmp_in_world=zmp,
-            foot_zmp_in_world=foot_zmp,
-            normal_force=fz.copy(),
-            in_contact=contact,
+            zmp_in_world=np.array([zmp_x, zmp_y]),
+            foot_zmp_in_world=_foot_zmp_array(feet.zmp),
+            normal_force=np.array([feet.force[0][2], feet.force[1][2]]),
+            in_contact=np.array(feet.contact),
             support_polygon_in_world=polygon,
             support_margin=margin,
             com_in_world=d.subtree_com[0].copy(),
