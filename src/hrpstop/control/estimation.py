@@ -97,18 +97,23 @@ class KinematicInertialEstimator:
         if meas.joint_angles is None or meas.base_orientation_in_world is None:
             raise ConfigError("the CoM estimator needs joint_angles and the IMU orientation")
         q = self.q
-        q[:3] = 0.0
-        w, x, y, z = (float(v) for v in meas.base_orientation_in_world)
-        q[3:7] = (x, y, z, w)  # Pinocchio: xyzw
+        w, x, y, z = np.asarray(meas.base_orientation_in_world, dtype=float).tolist()
+        q[:7] = (0.0, 0.0, 0.0, x, y, z, w)  # the base at 0 for now; Pinocchio: xyzw
         q[self._joint_q] = meas.joint_angles
-        pin.framesForwardKinematics(self.model, self.data, q)
-        feet = np.array([self.data.oMf[f].translation for f in self._frames])  # base at 0
+        # The joints' placements, then only the two soles' (the other frames are not used).
+        pin.forwardKinematics(self.model, self.data, q)
+        feet = np.array(
+            [pin.updateFramePlacement(self.model, self.data, f).translation for f in self._frames]
+        )  # base at 0
         fz = np.asarray(meas.normal_force, dtype=float)
         self.contact.update(fz)
-        loaded = self.contact.state.copy()
-        if loaded.any():
-            share = np.where(loaded, np.clip(fz, 1e-6, None), 0.0)
-            share = share / share.sum()
+        loaded = self.contact.state.tolist()
+        if any(loaded):
+            # Each loaded foot's share of the vertical force (a loaded foot's force is
+            # above the contact's `off` >= 0, so it is not NaN).
+            share = [max(f, 1e-6) if on else 0.0 for f, on in zip(fz.tolist(), loaded)]
+            total = share[0] + share[1]
+            share = np.array([share[0] / total, share[1] / total])
             base = (share[:, None] * (self.anchor - feet)).sum(axis=0)
         else:  # airborne: keep the last base position
             base = self._base if self._started else np.zeros(3)
@@ -118,14 +123,13 @@ class KinematicInertialEstimator:
         self._base = base
         q[:3] = base
         com = pin.centerOfMass(self.model, self.data, q).copy()
-        raw = (com - self.com) / self.dt if self._started else np.zeros(3)
-        self.com_velocity = (
-            raw
-            if not self._started
-            else (self.alpha * raw + (1.0 - self.alpha) * self.com_velocity)
-        )
+        if self._started:
+            raw = (com - self.com) / self.dt
+            self.com_velocity = self.alpha * raw + (1.0 - self.alpha) * self.com_velocity
+        else:
+            self.com_velocity = np.zeros(3)
         self.com = com
-        self.zmp_in_world = np.array(meas.zmp_in_world, dtype=float)[:2]
+        self.zmp_in_world = np.array(meas.zmp_in_world[:2], dtype=float)
         self._started = True
         if truth is not None:
             self.error = com - np.asarray(truth, dtype=float)
