@@ -23,6 +23,8 @@ the load of the next tick, before it arrives).
 
 from __future__ import annotations
 
+import math
+import sys
 from dataclasses import dataclass
 from typing import Any
 
@@ -95,19 +97,19 @@ class DeflectionCompensation:
         self, normal_force: np.ndarray, foot_cop: np.ndarray, com_acc_xy: np.ndarray
     ) -> None:
         """Filter this tick's measured vertical forces (2,) [N] and foot CoPs (2, 2) [m]."""
-        fz = np.clip(np.nan_to_num(np.asarray(normal_force, dtype=float)), 0.0, None)
-        total = max(float(fz.sum()), 1e-9)
-        force = np.zeros((2, 3))
-        force[:, 2] = fz
-        force[:, :2] = (fz / total)[:, None] * (self.mass * np.asarray(com_acc_xy))[None, :]
+        fz = [_finite_nonnegative(f) for f in np.asarray(normal_force, dtype=float).tolist()]
+        total = max(fz[0] + fz[1], 1e-9)
+        acc_x, acc_y = (self.mass * np.asarray(com_acc_xy)).tolist()  # per unit share [N]
+        force = np.array([[f / total * acc_x, f / total * acc_y, f] for f in fz])
         a = min(1.0, self.dt / self.params.force_filter)
         if self.force is None:
             self.force = force
         else:
             self.force = (1 - a) * self.force + a * force
         for k in range(2):
-            if np.all(np.isfinite(foot_cop[k])) and fz[k] > 0:
-                self.cop[k] = (1 - a) * self.cop[k] + a * np.asarray(foot_cop[k])
+            cop = foot_cop[k]
+            if fz[k] > 0 and math.isfinite(cop[0]) and math.isfinite(cop[1]):
+                self.cop[k] = (1 - a) * self.cop[k] + a * np.asarray(cop)
 
     def offsets(self, q: np.ndarray) -> np.ndarray:
         """Joint-reference offsets [rad] at configuration ``q``, actuated joints' order."""
@@ -131,15 +133,20 @@ class DeflectionCompensation:
         return np.clip(off, -p.max_offset, p.max_offset)
 
 
+def _finite_nonnegative(f: float) -> float:
+    """``f`` [N] as ``np.clip(np.nan_to_num(f), 0.0, None)``: NaN and f <= 0 give 0.0,
+    +inf the largest float."""
+    return min(f, sys.float_info.max) if f > 0.0 else 0.0
+
+
 def measured_loads(meas: Any, weight: float) -> tuple[np.ndarray, np.ndarray]:
     """The F/T-measured vertical forces (2,) [N] and CoPs (2, 2) [m] (``"measured"``).
 
     A foot under 5 % of the ``weight`` [N] is taken as unloaded: a swinging foot's
     sensor reads its own inertia.
     """
-    fz = np.asarray(meas.normal_force, dtype=float).copy()
-    fz[~(fz > 0.05 * weight)] = 0.0
-    return fz, meas.foot_zmp_in_world
+    fz = np.asarray(meas.normal_force, dtype=float).tolist()
+    return np.array([f if f > 0.05 * weight else 0.0 for f in fz]), meas.foot_zmp_in_world
 
 
 def planned_loads(stabilizer: Any, weight: float) -> tuple[np.ndarray, np.ndarray]:
