@@ -317,7 +317,11 @@ def polygon_margin(x: float, y: float, vertices: list[list[float]]) -> float:
         inside = inside and inward >= 0
         if inward < inward_min:  # min(inward_min, inward)
             inward_min = inward
-        t = min(max((rx * ex + ry * ey) / (length * length), 0.0), 1.0)
+        t = (rx * ex + ry * ey) / (length * length)
+        if t < 0.0:  # min(max(t, 0.0), 1.0)
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
         dx, dy = x - (ax + t * ex), y - (ay + t * ey)
         dist = math.sqrt(dx * dx + dy * dy)
         if dist < dist_min:  # min(dist_min, dist)

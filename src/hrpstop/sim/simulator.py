@@ -36,6 +36,16 @@ def _cross(a: list[float], b: list[float]) -> tuple[float, float, float]:
     )
 
 
+def _all_finite(values: np.ndarray) -> bool:
+    """Whether every value of a 1-D array is finite, as ``np.isfinite(values).all()``.
+
+    A NaN or an infinity makes the sum NaN or infinite, so a finite sum (the usual
+    case, and cheaper to get than the element test) proves every value finite; only
+    a non-finite sum, which may also be an overflow, needs the element test.
+    """
+    return math.isfinite(sum(values.tolist())) or bool(np.isfinite(values).all())
+
+
 _NAN_XY = (math.nan, math.nan)
 
 
@@ -135,8 +145,8 @@ class Simulator:
         gravity = float(np.linalg.norm(m.opt.gravity))
         signs = np.array([[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1]], dtype=float)
         return {
-            "ft_site": np.array(ft),
             "ft_site_list": ft,
+            "ft_site_twice": np.array(ft + ft),
             "sole_site_list": [m.site(f.sole_site).id for f in self.robot.feet],
             "force_adr": [int(m.sensor(f.force_sensor).adr[0]) for f in self.robot.feet],
             "torque_adr": [int(m.sensor(f.torque_sensor).adr[0]) for f in self.robot.feet],
@@ -176,7 +186,7 @@ class Simulator:
         joints do not lag their references by ``kv q̇ / kp``.
         """
         refs = np.asarray(joint_refs, dtype=float)
-        if refs.shape != self._no_feed.shape or not np.isfinite(refs).all():
+        if refs.shape != self._no_feed.shape or not _all_finite(refs):
             raise SimulationError(
                 f"joint references must be {self.model.nu} finite angles; got shape {refs.shape}"
             )
@@ -219,7 +229,7 @@ class Simulator:
                 mujoco.mj_step(model, data)
         self._last_refs = refs.copy()
         self._last_feed = feed  # a fresh array each tick (or the shared zeros): no copy
-        if not np.isfinite(data.qacc).all():
+        if not _all_finite(data.qacc):
             raise SimulationError(f"the physics diverged at t={data.time:.3f} s")
 
     @property
@@ -255,20 +265,25 @@ class Simulator:
         """
         d = self.data
         f = self._fast
-        rot = d.site_xmat.take(f["ft_site"], axis=0)  # (2, 9) site -> world, row-major
+        # Each F/T site's rotation to the world, twice: for the force and for the torque.
+        rot = d.site_xmat.take(f["ft_site_twice"], axis=0)  # (4, 9) row-major
         rows = rot.tolist()
         sensed = d.sensordata.tolist()
-        force_s, torque_s = [], []
+        force_s, torque_s = [], []  # the ground's wrench on each foot, in its site frame
         for k in range(2):
             scale, r = f["weight_scale"][k], rows[k]
             weight = [scale * r[6], scale * r[7], scale * r[8]]  # the foot's weight, site frame
             fa, ta = f["force_adr"][k], f["torque_adr"][k]
-            force_s.append([-sensed[fa + j] - weight[j] for j in range(3)])
             moment = _cross(f["com_in_sensor"][k], weight)
-            torque_s.append([-sensed[ta + j] - moment[j] for j in range(3)])
-        rot = rot.reshape(2, 3, 3)
-        force_w = np.einsum("kij,kj->ki", rot, np.array(force_s)).tolist()
-        torque_w = np.einsum("kij,kj->ki", rot, np.array(torque_s)).tolist()  # about the site
+            force_s.append(
+                [-sensed[fa] - weight[0], -sensed[fa + 1] - weight[1], -sensed[fa + 2] - weight[2]]
+            )
+            torque_s.append(
+                [-sensed[ta] - moment[0], -sensed[ta + 1] - moment[1], -sensed[ta + 2] - moment[2]]
+            )
+        # One rotation of the four vectors (the same products and sums as one per vector).
+        in_world = np.einsum("kij,kj->ki", rot.reshape(4, 3, 3), np.array(force_s + torque_s))
+        force_w, torque_w = in_world[:2].tolist(), in_world[2:].tolist()  # torque about the site
         site_pos = d.site_xpos.tolist()
         zmp: list[tuple[float, float] | None] = [None, None]
         for k, (force, torque) in enumerate(zip(force_w, torque_w, strict=True)):
@@ -286,21 +301,21 @@ class Simulator:
             pairs = list(
                 zip(contacts.geom1[:ncon].tolist(), contacts.geom2[:ncon].tolist(), strict=True)
             )
-            floor, wrench, soles = f["floor"], f["wrench"], f["sole_geom_list"]
+            model, floor, wrench, soles = self.model, f["floor"], f["wrench"], f["sole_geom_list"]
             for i, (g1, g2) in enumerate(pairs):
                 other = g2 if g1 == floor else g1 if g2 == floor else None
                 if other in soles:
-                    mujoco.mj_contactForce(self.model, d, i, wrench)
-                    normal[soles.index(other)] += float(wrench[0])
+                    mujoco.mj_contactForce(model, d, i, wrench)
+                    normal[soles.index(other)] += wrench.item(0)
         min_normal = f["min_normal"]
-        grot = d.geom_xmat.take(f["sole_geom"], axis=0).reshape(2, 3, 3)
-        offsets = np.einsum("kij,knj->kni", grot[:, :2, :], f["corner_local"]).tolist()
-        centres = d.geom_xpos.take(f["sole_geom"], axis=0).tolist()
-        corners = [
-            [[cx + ox, cy + oy] for ox, oy in offset]
-            for (cx, cy, _), offset in zip(centres, offsets, strict=True)
-        ]
-        return _FeetReading(force_w, zmp, [n >= min_normal for n in normal], corners, pairs)
+        sole = f["sole_geom"]
+        grot = d.geom_xmat.take(sole, axis=0).reshape(2, 3, 3)
+        corners = d.geom_xpos.take(sole, axis=0)[:, None, :2] + np.einsum(
+            "kij,knj->kni", grot[:, :2, :], f["corner_local"]
+        )
+        return _FeetReading(
+            force_w, zmp, [n >= min_normal for n in normal], corners.tolist(), pairs
+        )
 
     def _feet_fast(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Ground force in world (2, 3), per-foot ZMP (2, 2), contact (2,), corners (2, 4, 2).
@@ -328,7 +343,7 @@ class Simulator:
 
     def _gyro(self) -> np.ndarray:
         """Angular velocity of the waist in its own frame [rad/s] (a perfect gyro)."""
-        vel = np.zeros(6)
+        vel = np.empty(6)  # mj_objectVelocity writes all six
         mujoco.mj_objectVelocity(
             self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, self._base_body, vel, 1
         )
