@@ -159,7 +159,8 @@ class WholeBodyIK:
         pin.computeJointJacobians(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)
         pin.computeCentroidalMap(self.model, self.data, q)
-        pin.centerOfMass(self.model, self.data, q, False)
+        # The CoM from the placements just computed (no third forward-kinematics pass).
+        pin.centerOfMass(self.model, self.data, pin.KinematicLevel.POSITION, False)
 
     def com(self) -> np.ndarray:
         """Whole-body CoM [m] at the last :meth:`update`."""
