@@ -134,8 +134,10 @@ class DeflectionCompensation:
 
 
 def _finite_nonnegative(f: float) -> float:
-    """``f`` [N] as ``np.clip(np.nan_to_num(f), 0.0, None)``: NaN and f <= 0 give 0.0,
-    +inf the largest float."""
+    """``f`` [N] as ``np.clip(np.nan_to_num(f), 0.0, None)`` gives it, on a float.
+
+    NaN and f <= 0 give 0.0 (never -0.0), +inf the largest float.
+    """
     return min(f, sys.float_info.max) if f > 0.0 else 0.0
 
 

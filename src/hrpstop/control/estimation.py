@@ -111,7 +111,7 @@ class KinematicInertialEstimator:
         if any(loaded):
             # Each loaded foot's share of the vertical force (a loaded foot's force is
             # above the contact's `off` >= 0, so it is not NaN).
-            share = [max(f, 1e-6) if on else 0.0 for f, on in zip(fz.tolist(), loaded)]
+            share = [max(f, 1e-6) if on else 0.0 for f, on in zip(fz.tolist(), loaded, strict=True)]
             total = share[0] + share[1]
             share = np.array([share[0] / total, share[1] / total])
             base = (share[:, None] * (self.anchor - feet)).sum(axis=0)

@@ -232,7 +232,8 @@ class Stabilizer:
         fz = np.asarray(meas.normal_force, dtype=float)
         self.contact.update(fz)
         fz = fz.tolist()
-        loaded = {s: on and not swinging[s] for s, on in zip(SIDES, self.contact.state.tolist())}
+        in_contact = dict(zip(SIDES, self.contact.state.tolist(), strict=True))
+        loaded = {s: in_contact[s] and not swinging[s] for s in SIDES}
         both = loaded["left"] and loaded["right"]
         # 1. DCM feedback.
         ref_x, ref_y = _xy(com_ref)
@@ -282,7 +283,7 @@ class Stabilizer:
         if g.attitude > 0:
             quat = meas.base_orientation_in_world
             lean = np.zeros(2) if quat is None else base_roll_pitch(quat)
-            fz_total = max(sum(f for f, s in zip(fz, SIDES) if loaded[s]), 1e-9)
+            fz_total = max(sum(fz[i] for i, s in enumerate(SIDES) if loaded[s]), 1e-9)
         cop_gain = g.cop / (self.ankle_stiffness * g.cop_time)  # [rad/s] / [N m]
         out = {}
         for i, side in enumerate(SIDES):
@@ -301,10 +302,10 @@ class Stabilizer:
                 # 5. The waist leans forward (pitch > 0): pitch the sole target forward
                 # too, which rotates the real body back about the flat foot.
                 if g.attitude > 0:
-                    w = g.attitude * (fz[i] / fz_total)
+                    gain = g.attitude * (fz[i] / fz_total)  # weighted by the foot's share
                     lean_x, lean_y = (rot_t[side] @ lean).tolist()
-                    rate_x += w * lean_x
-                    rate_y += w * lean_y
+                    rate_x += gain * lean_x
+                    rate_y += gain * lean_y
                     leak = min(leak, g.attitude_leak)
             else:
                 self.desired_cop[side] = np.array([np.nan, np.nan])
