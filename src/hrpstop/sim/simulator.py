@@ -114,6 +114,11 @@ class Simulator:
                 f"{physics_dt} s"
             )
         self.n_substeps = round(n_sub)
+        # The interpolation's fraction of the period at each substep, i / n, as a column;
+        # and step's work buffer for the servo inputs of every substep [rad].
+        n = self.n_substeps
+        self._substep_fractions = np.array([[i / n] for i in range(1, n + 1)])
+        self._substep_inputs = np.empty((n, self.model.nu))
         self.control_dt = control_dt
         actuated = [
             self.model.joint(int(self.model.actuator_trnid[a, 0])).name
@@ -131,7 +136,6 @@ class Simulator:
         self._nominal_base_height = robot.base_height
         self._kv_over_kp = np.array([g.kv / g.kp for g in robot.servo_gains])
         self._no_feed = np.zeros(self.model.nu)  # the feed-forward without rate references
-        self._ramp = np.empty(self.model.nu)  # step's work buffer [rad]
         self._fast = self._fast_tables()
 
     def _fast_tables(self) -> dict:
@@ -200,16 +204,15 @@ class Simulator:
             mujoco.mj_step(model, data, nstep=self.n_substeps)
         elif self.ramp_feedforward:
             # The whole servo input ramps: reference and feed-forward together,
-            # ctrl = start + (end - start) (i / n).
+            # ctrl = start + (end - start) (i / n) at substep i.
             start = self._last_refs + (
                 self._no_feed if self._last_feed is None else self._last_feed
             )
-            rise = (refs + feed) - start
-            ramp = self._ramp
-            n = self.n_substeps
-            for i in range(1, n + 1):
-                np.multiply(rise, i / n, out=ramp)
-                np.add(start, ramp, out=ctrl)
+            inputs = self._substep_inputs  # (n, nu): row i - 1 for substep i
+            np.multiply((refs + feed) - start, self._substep_fractions, out=inputs)
+            np.add(start, inputs, out=inputs)
+            for row in inputs:
+                ctrl[:] = row
                 mujoco.mj_step(model, data)
         else:
             # First-order hold: the reference moves from the last one to the new one over
@@ -217,15 +220,14 @@ class Simulator:
             # a stiff servo sees a sawtooth error of amplitude q̇ · control_dt each period,
             # which on kairo's legs (kp 30000) makes the ground force swing between about
             # 650 N and 250 N within every 5 ms (and the end-of-period F/T sample reads
-            # the low end). ctrl = last + (refs - last) (i / n) + feed.
+            # the low end). ctrl = last + (refs - last) (i / n) + feed at substep i.
             last = self._last_refs
-            rise = refs - last
-            ramp = self._ramp
-            n = self.n_substeps
-            for i in range(1, n + 1):
-                np.multiply(rise, i / n, out=ramp)
-                np.add(last, ramp, out=ramp)
-                np.add(ramp, feed, out=ctrl)
+            inputs = self._substep_inputs
+            np.multiply(refs - last, self._substep_fractions, out=inputs)
+            np.add(last, inputs, out=inputs)
+            np.add(inputs, feed, out=inputs)
+            for row in inputs:
+                ctrl[:] = row
                 mujoco.mj_step(model, data)
         self._last_refs = refs.copy()
         self._last_feed = feed  # a fresh array each tick (or the shared zeros): no copy
