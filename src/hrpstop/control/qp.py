@@ -103,7 +103,8 @@ class QpSolver:
             upper[n:] = b
             lower[n:] = b
             x, _, flag, _ = self._daqp.solve(H, g, A, upper, lower, sense)
-            return QpSolution(np.asarray(x), flag == 1, _DAQP_STATUS.get(flag) or f"daqp exitflag {flag}")
+            status = _DAQP_STATUS.get(flag) or f"daqp exitflag {flag}"
+            return QpSolution(np.asarray(x), flag == 1, status)
         if self.backend == "proxsuite":
             return self._solve_prox(H, g, A, b, lb, ub)
         x = self._qpsolvers.solve_qp(H, g, A=A, b=b, lb=lb, ub=ub, solver=self._name)

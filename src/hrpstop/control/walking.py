@@ -28,6 +28,7 @@ from hrpstop.control.ik_interface import (
     ik_gains_for,
 )
 from hrpstop.control.landing import LandingCompensation, TouchdownTiming
+from hrpstop.control.stabilizer import Stabilizer, base_roll_pitch, stabilizer_gains_for
 from hrpstop.control.swing import CubicSegment, FootTrajectory
 from hrpstop.control.swing import pose4 as _pose4
 from hrpstop.control.walking_config import (
@@ -118,8 +119,6 @@ class WalkingController:
             self.momentum_ff.plan(self.generator, self.feet, plan.end_time)
         self.stabilizer = None
         if self.config.stabilizer:
-            from hrpstop.control.stabilizer import Stabilizer, stabilizer_gains_for
-
             stabilizer_gains = self.config.stabilizer_gains
             if stabilizer_gains is None:
                 stabilizer_gains = stabilizer_gains_for(robot)  # scaled to its sole, its file's
@@ -300,7 +299,7 @@ class WalkingController:
         # report, or used instead when com_source == "truth".
         targets = None
         if self._last_out is not None and self.config.anchor_on_plan:
-            targets = np.stack([self._last_out.feet[s].pose_xyz_yaw[:3] for s in SIDES])
+            targets = np.array([self._last_out.feet[s].pose_xyz_yaw[:3] for s in SIDES])
         est = self.estimator.update(meas, truth=meas.com_in_world, feet_targets=targets)
         if self.config.com_source == "estimate":
             meas = dataclasses.replace(meas, com_in_world=est)
@@ -328,8 +327,6 @@ class WalkingController:
                 self._touchdown_seen[side] = swing
                 self.touchdown.touchdown(t, t1, height)
         if self.landing is not None and meas.base_orientation_in_world is not None:
-            from hrpstop.control.stabilizer import base_roll_pitch
-
             self.landing.observe(base_roll_pitch(meas.base_orientation_in_world))
         if self.deflection is not None and self.config.deflection_mode == "measured":
             self._observe_deflection_loads(meas)
@@ -353,7 +350,7 @@ class WalkingController:
             # Pull the cart toward the measured CoM state; prev_state moves with it so
             # that the controller's Δx is unchanged and only the error terms react.
             c = self.generator.controller
-            corr = np.zeros_like(c.state)
+            corr = np.zeros(c.state.shape)
             corr[0] = blend * (meas.com_in_world[:2] - dc - c.state[0])
             corr[1] = blend * (self.stabilizer.com_velocity - dc_rate - c.state[1])
             c.state = c.state + corr

@@ -219,7 +219,8 @@ class PreviewController:
         """
         err = self._C @ self.state - ref_now
         dx = self.state - self.prev_state
-        d_ref = ref_window[1:] - ref_window[:-1]  # Δp^ref_{k+1..k+N} (np.diff, without its overhead)
+        # Δp^ref_{k+1..k+N}: np.diff's subtraction, without its call overhead.
+        d_ref = ref_window[1:] - ref_window[:-1]
         du = -self._Ke * err - self._Kx @ dx + self._f @ d_ref
         self.jerk = self.jerk + du
         self.prev_state = self.state
