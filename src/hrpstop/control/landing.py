@@ -42,13 +42,27 @@ class LandingParams:
 
 
 def _rotation(rx: float, ry: float) -> np.ndarray:
-    """Rotation of small-angle rotation vector (rx, ry, 0) (Rodrigues)."""
+    r"""Rotation of small-angle rotation vector (rx, ry, 0) (Rodrigues).
+
+    :math:`R = I + \sin\theta\,[k]_\times + (1 - \cos\theta)\,[k]_\times^2`, the
+    elementwise terms on floats and the square as NumPy's matrix product.
+    """
     angle = math.hypot(rx, ry)
     if angle < 1e-12:
         return np.eye(3)
-    k = np.array([rx, ry, 0.0]) / angle
-    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(angle) * kx + (1 - math.cos(angle)) * kx @ kx
+    k0, k1, k2 = rx / angle, ry / angle, 0.0 / angle
+    sin, vers = math.sin(angle), 1 - math.cos(angle)
+    kx = np.array([[0.0, -k2, k1], [k2, 0.0, -k0], [-k1, k0, 0.0]])
+    vers_kx = np.array(
+        [[vers * 0.0, vers * -k2, vers * k1], [vers * k2, vers * 0.0, vers * -k0],
+         [vers * -k1, vers * k0, vers * 0.0]]
+    )  # fmt: skip
+    first = np.array(
+        [[1.0 + sin * 0.0, 0.0 + sin * -k2, 0.0 + sin * k1],
+         [0.0 + sin * k2, 1.0 + sin * 0.0, 0.0 + sin * -k0],
+         [0.0 + sin * -k1, 0.0 + sin * k0, 1.0 + sin * 0.0]]
+    )  # fmt: skip
+    return first + vers_kx @ kx
 
 
 class LandingCompensation:
@@ -96,12 +110,15 @@ class LandingCompensation:
         w = self.weight[side]
         if w < 1e-6:
             return pose, np.zeros(2)
-        r = -p.gain * w * self.lean  # world (x, y) rotation vector
-        rot = _rotation(float(r[0]), float(r[1]))
+        scale = -p.gain * w
+        lean_x, lean_y = self.lean.tolist()
+        r_x, r_y = scale * lean_x, scale * lean_y  # world (x, y) rotation vector
+        rot = _rotation(r_x, r_y)
         out = pose.copy()
         out[:3] = pivot + rot @ (pose[:3] - pivot)
-        c, s_ = math.cos(pose[3]), math.sin(pose[3])
-        roll_pitch = np.array([c * r[0] + s_ * r[1], -s_ * r[0] + c * r[1]])  # into the sole
+        yaw = float(pose[3])
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        roll_pitch = np.array([c * r_x + s_ * r_y, -s_ * r_x + c * r_y])  # into the sole
         return out, roll_pitch
 
 
