@@ -111,8 +111,8 @@ def walk_with_gains(
         "max_position_limit_excess_measured": pos_excess,  # [rad], > 0: outside the range
         "max_position_limit_excess_reference": ik_pos_excess,  # [rad]
         "max_velocity_ratio_measured": vel_excess,  # |qvel| / limit, > 1: over
-        "control_tick_ms_median": float(np.median(tick_ns)) / 1e6,
-        "control_tick_ms_p99": float(np.percentile(tick_ns, 99)) / 1e6,
+        "tick_ms_median": float(np.median(tick_ns)) / 1e6,  # WalkingController.tick alone
+        "tick_ms_p99": float(np.percentile(tick_ns, 99)) / 1e6,
         "ticks": len(tick_ns),
     }
 
