@@ -21,7 +21,7 @@ from hrpstop.errors import ConfigError, SimulationError
 from hrpstop.robots import loading
 from hrpstop.robots.description import RobotDescription
 from hrpstop.robots.measurement import Measurement
-from hrpstop.sim.failure import FallCriteria, floor_contact_reason, floor_pairs_reason
+from hrpstop.sim.failure import FallCriteria, floor_pairs_reason
 from hrpstop.sim.sensing import FeetSensing, convex_hull_vertices, polygon_margin
 
 __all__ = ["Simulator"]
@@ -132,7 +132,6 @@ class Simulator:
         self._joint_qpos_adr = self.model.jnt_qposadr[self.model.actuator_trnid[:, 0]]
         self._floor = self.sensing.floor_geom
         self._sole_geoms = {self.model.geom(f.sole_geom).id for f in robot.feet}
-        self._sole_geom_ids = np.array(sorted(self._sole_geoms))
         self._nominal_base_height = robot.base_height
         self._kv_over_kp = np.array([g.kv / g.kp for g in robot.servo_gains])
         self._no_feed = np.zeros(self.model.nu)  # the feed-forward without rate references
@@ -253,9 +252,6 @@ class Simulator:
     def time(self) -> float:
         """Simulation time [s]."""
         return float(self.data.time)
-
-    def _illegal_contact(self) -> str | None:
-        return floor_contact_reason(self.model, self.data, self._floor, self._sole_geom_ids)
 
     def _read_feet(self) -> _FeetReading:
         """This tick's foot quantities in plain floats (see :class:`_FeetReading`).
