@@ -81,6 +81,11 @@ class StabilizerGains:
     max_dz: float = 0.02  # [m]
     state_feedback: float = 0.01  # [1] per tick: blend of the measured CoM state into the cart's
     velocity_filter: float = 0.2  # [1] low-pass factor of the measured CoM velocity
+    # [m] the cart's ZMP is kept this far inside the planned support polygon (None: not
+    # limited). The state feedback pulls the cart toward the measured CoM, and the
+    # preview control then asks for the ZMP that brings the cart back to the plan;
+    # on a 6 cm sole that ZMP left the sole by 13 mm (docs/balance.md).
+    cart_zmp_margin: float | None = 0.0
     contact_on: float = 0.10  # [1] of the weight: a foot is in contact above this force
     contact_off: float = 0.03  # [1] of the weight: ... and leaves contact below this one
     # [1] least vertical-force share of a foot in double contact: a foot that has just
@@ -99,6 +104,10 @@ class StabilizerGains:
         for key in ("cop", "dcm", "attitude", "cop_margin"):
             if not getattr(self, key) >= 0:
                 raise ConfigError(f"{key}={getattr(self, key)} must be >= 0")
+        if self.cart_zmp_margin is not None and not self.cart_zmp_margin >= 0:
+            raise ConfigError(
+                f"cart_zmp_margin={self.cart_zmp_margin} must be >= 0 [m], or None (no limit)"
+            )
         if self.cop_time < 0.05:
             raise ConfigError(
                 f"cop_time={self.cop_time} s: the CoP loop needs a time constant of at "

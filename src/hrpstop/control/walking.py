@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from hrpstop.constants import GRAVITY
+from hrpstop.control.cart_limit import limit_cart_zmp, support_vertices
 from hrpstop.control.contact import ContactHysteresis
 from hrpstop.control.deflection import DeflectionCompensation, measured_loads, planned_loads
 from hrpstop.control.estimation import KinematicInertialEstimator
@@ -108,6 +109,7 @@ class WalkingController:
         self._add_swings(plan, after=-np.inf)
         self.momentum_ff = None
         self._com_offset = (np.zeros(2), np.zeros(2))  # its CoM offset [m], velocity [m/s]
+        self.cart_zmp_limited_ticks = 0  # ticks whose cart ZMP was moved into the support
         if self.config.momentum_feedforward:
             from hrpstop.control.momentum_feedforward import (
                 MomentumFeedforward,
@@ -221,6 +223,17 @@ class WalkingController:
             self._com_offset = self.momentum_ff.step(self.generator.tick - 1)
         feet = {}
         sampled = {side: traj.sample(t) for side, traj in self.feet.items()}
+        margin = None if self.stabilizer is None else self.stabilizer.gains.cart_zmp_margin
+        if margin is not None:
+            standing = [
+                (float(pose[0]), float(pose[1]), float(pose[3]))
+                for side, (pose, _) in sampled.items()
+                if not self.feet[side].is_swinging(t)
+            ]
+            vertices = support_vertices(self.robot.sole, standing, margin)
+            if limit_cart_zmp(self.generator.controller, vertices):
+                self.cart_zmp_limited_ticks += 1
+                sample = self.generator.sample_of_state(sample)
         for side, traj in self.feet.items():
             pose, rate = sampled[side]
             corr = self._corrections.get(side)

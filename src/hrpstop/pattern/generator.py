@@ -97,15 +97,25 @@ class PatternGenerator:
     def step(self) -> PatternSample:
         """Advance one tick and return the state at the new time."""
         window = self.window()
-        state = self.controller.step(window[0], window)
+        self.controller.step(window[0], window)
         self.tick += 1
+        return self.sample_of_state(None)
+
+    def sample_of_state(self, sample: PatternSample | None) -> PatternSample:
+        """The sample of the controller's current state.
+
+        For a state changed after :meth:`step` (by
+        :func:`hrpstop.control.cart_limit.limit_cart_zmp`); ``sample``'s reference
+        is kept. None: a fresh sample of this tick.
+        """
+        state = self.controller.state
         return PatternSample(
             time=self.time,
             com_in_world=state[0].copy(),
             com_velocity_in_world=state[1].copy(),
             com_acceleration_in_world=state[2].copy(),
             zmp_in_world=self.controller.zmp,
-            zmp_ref_in_world=self.window()[0].copy(),
+            zmp_ref_in_world=self.window()[0].copy() if sample is None else sample.zmp_ref_in_world,
         )
 
     def run(self, n_ticks: int) -> dict[str, np.ndarray]:

@@ -227,6 +227,17 @@ class PreviewController:
         self.state = self._A @ self.state + self._B * self.jerk
         return self.state
 
+    def move_zmp(self, zmp: np.ndarray) -> None:
+        """Redo the last :meth:`step` with the jerk whose new ZMP is ``zmp`` [m], (n_axes,).
+
+        x_{k+1} = A x_k + B u and p_{k+1} = C x_{k+1}, so a jerk change Δu moves
+        the new ZMP by (C B) Δu and the new state by B Δu. The next step's
+        increment starts from the changed jerk.
+        """
+        du = (np.asarray(zmp, dtype=float) - self._C @ self.state) / (self._C @ self._B[:, 0])
+        self.jerk = self.jerk + du
+        self.state = self.state + self._B * du
+
     def snapshot(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return copies of (state, prev_state, jerk) for a later :meth:`restore`."""
         return self.state.copy(), self.prev_state.copy(), self.jerk.copy()

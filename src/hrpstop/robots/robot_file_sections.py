@@ -26,7 +26,7 @@ _UPPER_SERVO = ServoClass("", kp=1500.0, kv=30.0, armature=0.05)  # kairo's arm 
 WALKING_IK_KEYS = {"free_angular_momentum": bool, "angular_momentum_weight": float}
 WALKING_STABILIZER_KEYS = {
     "dcm": float, "cop": float, "cop_time": float, "cop_margin": float,
-    "state_feedback": float, "attitude": float,
+    "state_feedback": float, "attitude": float, "cart_zmp_margin": float,
 }  # fmt: skip
 
 

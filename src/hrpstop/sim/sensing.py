@@ -18,13 +18,13 @@ Conventions:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from hrpstop.errors import RobotError
+from hrpstop.geometry import convex_hull_vertices, polygon_margin
 from hrpstop.robots import names
 
 __all__ = [
@@ -240,30 +240,6 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     return np.array(vertices, dtype=float).reshape(-1, 2)
 
 
-def convex_hull_vertices(points: list[list[float]]) -> list[tuple[float, float]]:
-    """:func:`convex_hull` of plain (x, y) pairs, as a list of (x, y) tuples [m]."""
-    pts = sorted(set(map(tuple, points)))
-    if len(pts) < 3:
-        return pts
-    lower = _hull_chain(pts)
-    upper = _hull_chain(pts[::-1])
-    return lower[:-1] + upper[:-1]
-
-
-def _hull_chain(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """One chain of Andrew's algorithm: keeps only left turns along ``seq``."""
-    out: list[tuple[float, float]] = []
-    for p in seq:
-        px, py = p
-        while len(out) >= 2:
-            (ax, ay), (bx, by) = out[-2], out[-1]
-            if (bx - ax) * (py - ay) - (by - ay) * (px - ax) > 1e-15:
-                break
-            out.pop()
-        out.append(p)
-    return out
-
-
 def signed_distance_to_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     """Signed distance of points (..., 2) to a convex CCW polygon (m, 2): positive inside [m].
 
@@ -298,35 +274,6 @@ def point_margin_in_polygon(point: np.ndarray, polygon: np.ndarray) -> float:
     return polygon_margin(
         float(point[0]), float(point[1]), np.asarray(polygon, dtype=float).tolist()
     )
-
-
-def polygon_margin(x: float, y: float, vertices: list[list[float]]) -> float:
-    """:func:`point_margin_in_polygon` of the point (x, y) and the (x, y) pairs of a polygon [m]."""
-    if not vertices:
-        return -math.inf
-    inside = True
-    inward_min = math.inf
-    dist_min = math.inf
-    for (ax, ay), (bx, by) in zip(vertices, vertices[1:] + vertices[:1], strict=True):
-        ex, ey = bx - ax, by - ay
-        length = math.sqrt(ex * ex + ey * ey)
-        if not length > 0:
-            length = 1.0
-        rx, ry = x - ax, y - ay
-        inward = (ex * ry - ey * rx) / length
-        inside = inside and inward >= 0
-        if inward < inward_min:  # min(inward_min, inward)
-            inward_min = inward
-        t = (rx * ex + ry * ey) / (length * length)
-        if t < 0.0:  # min(max(t, 0.0), 1.0)
-            t = 0.0
-        elif t > 1.0:
-            t = 1.0
-        dx, dy = x - (ax + t * ex), y - (ay + t * ey)
-        dist = math.sqrt(dx * dx + dy * dy)
-        if dist < dist_min:  # min(dist_min, dist)
-            dist_min = dist
-    return inward_min if inside else -dist_min
 
 
 def support_polygon_in_world(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
