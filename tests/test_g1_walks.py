@@ -17,7 +17,7 @@ import mujoco
 import pytest
 
 from hrpstop.control.ik_interface import IkGains
-from hrpstop.control.stabilizer import StabilizerGains
+from hrpstop.control.stabilizer import StabilizerGains, stabilizer_gains_for
 from hrpstop.control.walking import WalkingController
 from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.errors import RobotError
@@ -144,13 +144,13 @@ def test_g1_walks_4_steps_with_the_suggested_gait(tmp_path):
     assert summary["at_rest"]
 
 
-def _g1_stop(path: Path, tc: float, config: WalkingConfig | None = None) -> dict:
-    """The balance judge's summary of a map3d stop at ``tc`` on step 4 of G1's walk."""
+def _g1_stop(path: Path, tc: float, config: WalkingConfig | None = None, step: int = 4) -> dict:
+    """The balance judge's summary of a map3d stop at ``tc`` on ``step`` of G1's walk."""
     from hrpstop.runs.spec import StopTrigger, TrialSpec
     from hrpstop.runs.trial import run_trial
 
     spec = TrialSpec(
-        robot=path, method="map3d", trigger=StopTrigger(tc=tc, step=4),
+        robot=path, method="map3d", trigger=StopTrigger(tc=tc, step=step),
         controller=WalkingConfig() if config is None else config,
     )  # fmt: skip
     return run_trial(spec).result.balance
@@ -171,6 +171,27 @@ def test_g1_stops_at_single_support_start_on_the_sole_scaled_defaults(tmp_path):
     unscaled = _g1_stop(plain, 0.0, kairos)
     assert unscaled["failed"]
     assert unscaled["edge_time"] > 0.3  # [s]
+
+
+def test_g1_plain_stops_at_step_5_with_the_cart_zmp_in_the_sole_and_fails_without():
+    """The shipped plain file's hardest stop: t_c = 0 of step 5 (T_s1 = 0.74 s, then the
+    closing step).
+
+    Over the closing step's single support the measured CoM drifts about 7 mm outward
+    of the cart; the state feedback pulls the cart after it, and the preview control
+    asked for a ZMP up to 13 mm outside the sole. The whole-body IK made the real CoM
+    follow, and the measured ZMP sat within 5 mm of the outer edge for 0.055 s.
+    Negative control: the same stop without the cart's ZMP limit fails by the rule.
+    """
+    plain = G1_FILE.with_name("g1_plain.toml")
+    summary = _g1_stop(plain, 0.0, step=5)
+    assert not summary["failed"], summary["failure_reason"]
+    assert summary["edge_time"] == 0.0 and summary["min_support_margin"] > 0.004
+    gains = stabilizer_gains_for(get_robot(plain))
+    free = WalkingConfig(stabilizer_gains=dataclasses.replace(gains, cart_zmp_margin=None))
+    unlimited = _g1_stop(plain, 0.0, free, step=5)
+    assert unlimited["failed"]
+    assert unlimited["edge_time"] > 0.05  # [s]
 
 
 def test_the_shipped_plain_file_is_the_robot_alone():
