@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from hrpstop.control.cart_limit import limit_cart_zmp, support_vertices
+from hrpstop.control.cart_limit import CartZmpLimit, support_vertices
 from hrpstop.control.stabilizer import StabilizerGains
 from hrpstop.errors import ConfigError
 from hrpstop.geometry import nearest_point_in_polygon, polygon_margin
@@ -70,14 +70,16 @@ def test_move_zmp_puts_the_new_zmp_there_and_changes_only_the_last_jerk():
 def test_limit_is_a_no_op_inside_and_moves_outside():
     ctrl = _stepped_controller()
     zx, zy = ctrl.zmp.tolist()
-    around = [(zx - 1, zy - 1), (zx + 1, zy - 1), (zx + 1, zy + 1), (zx - 1, zy + 1)]
+    sole = SoleGeometry(length=0.2, width=0.1, ankle_to_heel=0.1)  # centred on the pose
     snap = ctrl.snapshot()
-    assert not limit_cart_zmp(ctrl, around)
+    edges, inside = CartZmpLimit(sole, 0.0), CartZmpLimit(sole, 0.01)
+    assert not edges.apply(ctrl, ctrl.zmp, [(zx, zy, 0.3)])
+    # between two soles, inside their hull: left alone too
+    assert not edges.apply(ctrl, ctrl.zmp, [(zx, zy + 0.2, 0.0), (zx, zy - 0.2, 0.0)])
     assert all(np.array_equal(a, b) for a, b in zip(ctrl.snapshot(), snap, strict=True))
-    beside = [(zx + 0.01, zy - 1), (zx + 1, zy - 1), (zx + 1, zy + 1), (zx + 0.01, zy + 1)]
-    assert limit_cart_zmp(ctrl, beside)
-    assert ctrl.zmp == pytest.approx([zx + 0.01, zy], abs=1e-12)
-    assert not limit_cart_zmp(ctrl, [(0.0, 0.0), (1.0, 0.0)])  # no polygon: no limit
+    assert not edges.apply(ctrl, ctrl.zmp, [])  # no support: no limit
+    assert inside.apply(ctrl, ctrl.zmp, [(zx + 0.15, zy, 0.0)])  # 0.06 m behind the heel
+    assert ctrl.zmp == pytest.approx([zx + 0.06, zy], abs=1e-12)
 
 
 def test_cart_zmp_margin_must_be_non_negative_or_none():

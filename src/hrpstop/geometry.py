@@ -82,18 +82,17 @@ def nearest_point_in_polygon(
     """
     if not vertices:
         return x, y
-    inside = True
+    edges = list(zip(vertices, vertices[1:] + vertices[:1], strict=True))
+    if all((bx - ax) * (y - ay) - (by - ay) * (x - ax) >= 0 for (ax, ay), (bx, by) in edges):
+        return x, y  # left of every counter-clockwise edge: inside
     best, best_dist = (x, y), math.inf
-    for (ax, ay), (bx, by) in zip(vertices, vertices[1:] + vertices[:1], strict=True):
+    for (ax, ay), (bx, by) in edges:
         ex, ey = bx - ax, by - ay
-        rx, ry = x - ax, y - ay
-        if ex * ry - ey * rx < 0:  # right of a CCW edge: outside
-            inside = False
         length2 = ex * ex + ey * ey
-        t = (rx * ex + ry * ey) / length2 if length2 > 0 else 0.0
+        t = ((x - ax) * ex + (y - ay) * ey) / length2 if length2 > 0 else 0.0
         t = min(max(t, 0.0), 1.0)
         px, py = ax + t * ex, ay + t * ey
         dist = (x - px) ** 2 + (y - py) ** 2
         if dist < best_dist:
             best, best_dist = (px, py), dist
-    return (x, y) if inside else best
+    return best

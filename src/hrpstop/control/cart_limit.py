@@ -6,7 +6,7 @@ preview control then asks for the ZMP that brings the cart back to its
 reference, and the whole-body IK makes the real CoM follow the cart. When the
 measured CoM has drifted far, that ZMP can lie outside the feet: the CoM motion
 then asks for a centre of pressure no contact can give, and the real one goes
-to the sole's edge. :func:`limit_cart_zmp` moves the cart's new ZMP to the
+to the sole's edge. :class:`CartZmpLimit` moves the cart's new ZMP to the
 nearest point of the planned support polygon, ``margin`` inside its edges, by
 changing the last jerk (:meth:`~hrpstop.pattern.preview.PreviewController.move_zmp`).
 
@@ -25,7 +25,7 @@ from hrpstop.geometry import convex_hull_vertices, nearest_point_in_polygon
 from hrpstop.pattern.preview import PreviewController
 from hrpstop.robots.description import SoleGeometry
 
-__all__ = ["limit_cart_zmp", "support_vertices"]
+__all__ = ["CartZmpLimit", "support_vertices"]
 
 
 def support_vertices(
@@ -46,16 +46,49 @@ def support_vertices(
     return convex_hull_vertices(corners)
 
 
-def limit_cart_zmp(controller: PreviewController, vertices: list[tuple[float, float]]) -> bool:
-    """Move the cart's new ZMP into the polygon ``vertices``; True when it was moved.
+class CartZmpLimit:
+    """Keeps the cart's new ZMP in the support polygon of the standing soles.
 
-    ``controller`` must hold the two axes (x, y) and have just been stepped.
+    The polygon is :func:`support_vertices` of ``sole`` at the standing feet's
+    poses with ``margin`` [m]. A ZMP inside one of the soles is inside the hull,
+    so the hull is needed only for a ZMP outside all of them; it is kept until
+    the standing poses change (it runs every tick).
     """
-    if len(vertices) < 3:
-        return False
-    zmp_x, zmp_y = (float(v) for v in controller.zmp)
-    near = nearest_point_in_polygon(zmp_x, zmp_y, vertices)
-    if near == (zmp_x, zmp_y):
-        return False
-    controller.move_zmp(np.array(near))
-    return True
+
+    def __init__(self, sole: SoleGeometry, margin: float) -> None:
+        self.sole = sole
+        self.margin = margin
+        self._hull: tuple[tuple[tuple[float, float, float], ...], list] = ((), [])
+
+    def apply(
+        self,
+        controller: PreviewController,
+        zmp_in_world: np.ndarray,
+        poses_xy_yaw: list[tuple[float, float, float]],
+    ) -> bool:
+        """Move ``controller``'s new ZMP into the polygon; True when it was moved.
+
+        ``controller`` must hold the two axes (x, y) and have just been stepped;
+        ``zmp_in_world`` is its ZMP (x, y) [m] (the pattern sample's); ``poses_xy_yaw``
+        are the standing soles' (x [m], y [m], yaw [rad]).
+        """
+        if not poses_xy_yaw:
+            return False
+        zmp_x, zmp_y = float(zmp_in_world[0]), float(zmp_in_world[1])
+        sole, margin = self.sole, self.margin
+        back, front = -sole.ankle_to_heel + margin, sole.ankle_to_toe - margin
+        half = 0.5 * sole.width - margin
+        for x, y, yaw in poses_xy_yaw:
+            c, s = math.cos(yaw), math.sin(yaw)
+            dx, dy = zmp_x - x, zmp_y - y
+            u, v = c * dx + s * dy, -s * dx + c * dy  # in the sole frame
+            if back <= u <= front and -half <= v <= half:
+                return False
+        key = tuple(poses_xy_yaw)
+        if self._hull[0] != key:
+            self._hull = (key, support_vertices(sole, poses_xy_yaw, margin))
+        near = nearest_point_in_polygon(zmp_x, zmp_y, self._hull[1])
+        if near == (zmp_x, zmp_y):
+            return False  # between the soles, inside their hull
+        controller.move_zmp(np.array(near))
+        return True

@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from hrpstop.constants import GRAVITY
-from hrpstop.control.cart_limit import limit_cart_zmp, support_vertices
+from hrpstop.control.cart_limit import CartZmpLimit
 from hrpstop.control.contact import ContactHysteresis
 from hrpstop.control.deflection import DeflectionCompensation, measured_loads, planned_loads
 from hrpstop.control.estimation import KinematicInertialEstimator
@@ -132,6 +132,8 @@ class WalkingController:
                 stabilizer_gains,  # type: ignore[arg-type]
                 ankle_stiffness=ankle_stiffness(robot, model),
             )
+        margin = None if self.stabilizer is None else self.stabilizer.gains.cart_zmp_margin
+        self.cart_limit = None if margin is None else CartZmpLimit(robot.sole, margin)
         self._corrections: dict = {}
         self.landing = LandingCompensation(self.dt) if self.config.landing else None
         self.touchdown = TouchdownTiming(self.dt) if self.config.touchdown_timing else None
@@ -223,15 +225,14 @@ class WalkingController:
             self._com_offset = self.momentum_ff.step(self.generator.tick - 1)
         feet = {}
         sampled = {side: traj.sample(t) for side, traj in self.feet.items()}
-        margin = None if self.stabilizer is None else self.stabilizer.gains.cart_zmp_margin
-        if margin is not None:
+        if self.cart_limit is not None:
             standing = [
                 (float(pose[0]), float(pose[1]), float(pose[3]))
                 for side, (pose, _) in sampled.items()
                 if not self.feet[side].is_swinging(t)
             ]
-            vertices = support_vertices(self.robot.sole, standing, margin)
-            if limit_cart_zmp(self.generator.controller, vertices):
+            controller = self.generator.controller
+            if self.cart_limit.apply(controller, sample.zmp_in_world, standing):
                 self.cart_zmp_limited_ticks += 1
                 sample = self.generator.sample_of_state(sample)
         for side, traj in self.feet.items():

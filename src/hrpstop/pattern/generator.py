@@ -105,7 +105,7 @@ class PatternGenerator:
         """The sample of the controller's current state.
 
         For a state changed after :meth:`step` (by
-        :func:`hrpstop.control.cart_limit.limit_cart_zmp`); ``sample``'s reference
+        :class:`hrpstop.control.cart_limit.CartZmpLimit`); ``sample``'s reference
         is kept. None: a fresh sample of this tick.
         """
         state = self.controller.state
