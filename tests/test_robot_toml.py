@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from hrpstop.cli import main
-from hrpstop.errors import HrpstopError, RobotError
+from hrpstop.errors import HrpstopError, RobotError, RobotWarning
 from hrpstop.robots import get_robot
 from hrpstop.robots.registry import list_robots, register_robot
 
@@ -120,6 +120,52 @@ def test_joint_without_origin_takes_the_spec_default(tmp_path):
     model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
     np.testing.assert_allclose(model.body("torso").pos, [0.0, 0.0, 0.0])
     assert robot.mass == pytest.approx(12.0)
+
+
+def test_an_impossible_inertia_is_balanced_with_a_warning_naming_the_link(tmp_path):
+    """Romeo's URDF has links whose izz lost a digit (A + B < C): MuJoCo refuses them.
+
+    They are replaced by the mean of their principal moments, as MuJoCo's
+    balanceinertia does, and the warning names the link; valid links are untouched.
+    """
+    path = write_biped(tmp_path)
+    urdf = tmp_path / "biped.urdf"
+    bad = '<inertia ixx="0.001" iyy="0.001" izz="0.01" ixy="0" ixz="0" iyz="0"/>'
+    text = urdf.read_text().replace(
+        '<link name="l_thigh"><inertial><mass value="1.0"/><inertia ixx="0.01" iyy="0.01" '
+        'izz="0.01" ixy="0" ixz="0" iyz="0"/>',
+        f'<link name="l_thigh"><inertial><mass value="1.0"/>{bad}',
+    )
+    assert bad in text
+    urdf.write_text(text)
+    with pytest.warns(RobotWarning, match="l_thigh.*triangle inequality.*0.004"):
+        robot = get_robot(path)
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    np.testing.assert_allclose(model.body("l_thigh").inertia, [0.004] * 3)
+    np.testing.assert_allclose(model.body("r_thigh").inertia, [0.01] * 3)
+
+
+def test_srdf_state_joints_the_urdf_lacks_are_left_out_with_a_warning(tmp_path):
+    """Romeo's SRDF names toe and eye joints its small URDF lacks; explicit joints stay strict."""
+    path = write_biped(tmp_path)
+    (tmp_path / "biped.srdf").write_text(
+        '<robot name="biped"><group_state name="half_sitting" group="all">'
+        '<joint name="l_knee" value="0.5"/><joint name="r_knee" value="0.5"/>'
+        '<joint name="l_toe" value="0.1"/><joint name="eye_yaw" value="0"/>'
+        "</group_state></robot>"
+    )
+    text = path.read_text().replace(
+        "[half_sitting.joints]",
+        '[half_sitting]\nsrdf_state = "half_sitting"\n[half_sitting.joints]',
+    )
+    path.write_text('srdf = "biped.srdf"\n' + text)
+    with pytest.warns(RobotWarning, match="left out: eye_yaw, l_toe"):
+        robot = get_robot(path)
+    angles = dict(zip(robot.joint_names, robot.half_sitting, strict=True))
+    assert angles["l_knee"] == pytest.approx(0.6)  # the explicit angle wins
+    path.write_text(path.read_text().replace("r_knee = 0.6", "r_knee = 0.6\nr_toe = 0.1"))
+    with pytest.warns(RobotWarning), pytest.raises(RobotError, match="r_toe"):
+        get_robot(path)
 
 
 def test_sole_inferred_from_collision_spheres_with_offset(tmp_path):

@@ -16,6 +16,7 @@ __all__ = [
     "MapError",
     "PlanError",
     "RobotError",
+    "RobotWarning",
     "SimulationError",
     "check_finite",
     "check_positive",
@@ -41,6 +42,10 @@ class MapError(HrpstopError):
 
 class RobotError(HrpstopError):
     """A robot name, frame, joint or model file is unknown or unusable."""
+
+
+class RobotWarning(UserWarning):
+    """A robot model was loaded with a repair (e.g. an impossible inertia); the message names it."""
 
 
 class SimulationError(HrpstopError):

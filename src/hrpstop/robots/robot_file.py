@@ -181,13 +181,17 @@ def robot_file_config(path: Path | str) -> HumanoidUrdfConfig:
         k: number_of(path, f"locked_joints.{k}", v)
         for k, v in data.get("locked_joints", {}).items()
     }
-    half_sitting = {k: v for k, v in read_half_sitting(path, data, srdf).items() if k not in locked}
     from hrpstop.robots.urdf_reading import load_urdf
     from hrpstop.robots.urdf_structure import check_structure
 
+    urdf_model = load_urdf(urdf)
+    urdf_joints = {j.name for j in urdf_model.robot.joints}
+    half_sitting = {
+        k: v for k, v in read_half_sitting(path, data, srdf, urdf_joints).items() if k not in locked
+    }
     # Check the names against the URDF before anything reads its structure.
     check_structure(
-        load_urdf(urdf),
+        urdf_model,
         HumanoidUrdfConfig(
             name=name, urdf_path=urdf, base_link=base, ankle_links=ankles,
             ankle_height=ankle_height, sole=sole, half_sitting=half_sitting,

@@ -9,11 +9,12 @@ The file format is described in :mod:`hrpstop.robots.robot_file`.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import warnings
+from collections.abc import Collection, Mapping
 from pathlib import Path
 from typing import Any
 
-from hrpstop.errors import ConfigError, RobotError
+from hrpstop.errors import ConfigError, RobotError, RobotWarning
 from hrpstop.robots.description import SoleGeometry
 from hrpstop.robots.urdf_config import ServoClass
 
@@ -137,8 +138,19 @@ def _sole_frames(
     return h_l, (x_l, y_l)
 
 
-def read_half_sitting(path: Path, data: Mapping[str, Any], srdf: Path | None) -> dict[str, float]:
-    """The ``[half_sitting]`` angles [rad]: the SRDF state, then explicit joints."""
+def read_half_sitting(
+    path: Path,
+    data: Mapping[str, Any],
+    srdf: Path | None,
+    urdf_joints: Collection[str] | None = None,
+) -> dict[str, float]:
+    """The ``[half_sitting]`` angles [rad]: the SRDF state, then explicit joints.
+
+    An SRDF is often written for a fuller model than the URDF it comes with (Romeo's
+    names toe and eye joints that ``romeo_small.urdf`` lacks): its angles for joints
+    outside ``urdf_joints`` are dropped with a :class:`RobotWarning` that lists them.
+    Explicit joints stay strict (an unknown one is an error later).
+    """
     table = data.get("half_sitting", {})
     angles: dict[str, float] = {}
     if "srdf_state" in table:
@@ -146,7 +158,18 @@ def read_half_sitting(path: Path, data: Mapping[str, Any], srdf: Path | None) ->
             raise RobotError(f"robot file {path}: half_sitting.srdf_state needs an 'srdf' file")
         from hrpstop.robots.srdf import group_state
 
-        angles.update(group_state(srdf, table["srdf_state"], table.get("srdf_group")))
+        state = group_state(srdf, table["srdf_state"], table.get("srdf_group"))
+        if urdf_joints is not None:
+            missing = sorted(j for j in state if j not in urdf_joints)
+            if missing:
+                warnings.warn(
+                    f"robot file {path}: SRDF state {table['srdf_state']!r} of {srdf} names "
+                    f"joints the URDF does not have, left out: {', '.join(missing)}",
+                    RobotWarning,
+                    stacklevel=2,
+                )
+            state = {j: v for j, v in state.items() if j in urdf_joints}
+        angles.update(state)
     for joint, value in table.get("joints", {}).items():
         angles[joint] = number_of(path, f"half_sitting.joints.{joint}", value)
     return angles

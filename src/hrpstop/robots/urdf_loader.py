@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +35,7 @@ import mujoco
 import numpy as np
 
 from hrpstop.cache import cache_dir
-from hrpstop.errors import RobotError
+from hrpstop.errors import RobotError, RobotWarning
 from hrpstop.robots import names
 from hrpstop.robots.mjcf_parts import (
     JointSpec,
@@ -81,8 +82,14 @@ def _rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
     return transform
 
 
-def _set_urdf_inertial(body: mujoco.MjsBody, inertial: Any) -> None:
-    """Copy a URDF inertial, diagonalised: I_link = R V diag(λ) Vᵀ Rᵀ."""
+def _set_urdf_inertial(body: mujoco.MjsBody, inertial: Any, where: str = "") -> None:
+    """Copy a URDF inertial, diagonalised: I_link = R V diag(λ) Vᵀ Rᵀ.
+
+    Principal moments that break the triangle inequality (A + B >= C, which every
+    rigid body satisfies and MuJoCo's compiler checks) are replaced by their mean, as
+    MuJoCo's ``balanceinertia`` does, with a :class:`RobotWarning` that names the link
+    (Romeo's URDF has two such links; a digit of ``izz`` looks lost).
+    """
     origin = origin_transform(inertial)
     rot_inertial_to_link = origin[:3, :3]
     inertia = np.zeros((3, 3)) if inertial.inertia is None else np.asarray(inertial.inertia, float)
@@ -92,7 +99,18 @@ def _set_urdf_inertial(body: mujoco.MjsBody, inertial: Any) -> None:
         axes[:, 0] = -axes[:, 0]
     quat_wxyz = np.zeros(4)
     mujoco.mju_mat2Quat(quat_wxyz, np.ascontiguousarray(axes).ravel())
-    set_inertial(body, float(inertial.mass), origin[:3, 3], np.maximum(principal, 1e-9))
+    principal = np.maximum(principal, 1e-9)
+    if 2.0 * principal.max() > principal.sum() * (1.0 + 1e-9):
+        mean = float(principal.mean())
+        warnings.warn(
+            f"{where}link {body.name!r}: principal moments of inertia "
+            f"{np.round(principal, 9).tolist()} [kg m^2] break the triangle inequality "
+            f"(A + B >= C); they are replaced by their mean {mean:.6g}",
+            RobotWarning,
+            stacklevel=2,
+        )
+        principal = np.full(3, mean)
+    set_inertial(body, float(inertial.mass), origin[:3, 3], principal)
     body.iquat = quat_wxyz.tolist()
 
 
@@ -150,7 +168,7 @@ class _Converter:
         config = self.config
         link = self.links[link_name]
         if link.inertial is not None and link.inertial.mass > MIN_MASS:
-            _set_urdf_inertial(body, link.inertial)
+            _set_urdf_inertial(body, link.inertial, f"URDF {self.path}: ")
         else:
             # Explicitly massless (sensor frames): Pinocchio needs an inertial on every body.
             set_inertial(body, 0.0, (0, 0, 0), (0, 0, 0))
