@@ -133,9 +133,9 @@ def test_g1_walks_on_the_defaults_with_the_momentum_feedforward_and_falls_withou
     assert summary["min_support_margin"] > 0.005
     without = judge_walk(plain, 4, config=WalkingConfig(momentum_feedforward=False))
     assert without["failed"]
-    # [s] on its edges: 0.38 s with the sole-scaled state feedback (1.3 s with kairo's);
-    # the rule allows 0.05 s
-    assert without["edge_time"] > 0.2
+    # [s] on its edges: 0.15 s with the cart's ZMP kept in the soles (0.38 s before it,
+    # 1.3 s with kairo's state feedback); the rule allows 0.05 s
+    assert without["edge_time"] > 0.1
 
 
 def test_g1_walks_4_steps_with_the_suggested_gait(tmp_path):
