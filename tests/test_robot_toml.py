@@ -419,6 +419,22 @@ def test_example_g1_file_a_real_urdf_with_origin_less_joints():
     assert compare_engines(robot).max_frame_error < 1e-9
 
 
+def test_example_romeo_file_loads_with_its_two_impossible_inertias_balanced():
+    """Romeo's romeo_small.urdf: two links break A + B >= C; MuJoCo refused the model."""
+    from hrpstop.robots.consistency import compare_engines
+
+    path = Path(__file__).resolve().parents[1] / "models" / "romeo" / "romeo.toml"
+    with pytest.warns(RobotWarning) as caught:
+        robot = get_robot(path)
+    repaired = sorted(
+        name for name in ("RShoulderYawLink", "RElbowYawLink", "LShoulderYawLink")
+        if any(repr(name) in str(w.message) for w in caught)
+    )  # fmt: skip
+    assert repaired == ["RElbowYawLink", "RShoulderYawLink"]  # the left side is valid
+    assert robot.mass == pytest.approx(40.529, abs=0.001)
+    assert compare_engines(robot).max_frame_error < 1e-9
+
+
 def test_mjcf_robot_file_in_hrpstop_conventions(tmp_path):
     """A robot file may name an MJCF that already has hrpstop's sites, sensors and keyframe."""
     kairo_xml = Path(__file__).resolve().parents[1] / "models" / "kairo" / "kairo.xml"
