@@ -109,7 +109,6 @@ class WalkingController:
         self._add_swings(plan, after=-np.inf)
         self.momentum_ff = None
         self._com_offset = (np.zeros(2), np.zeros(2))  # its CoM offset [m], velocity [m/s]
-        self.cart_zmp_limited_ticks = 0  # ticks whose cart ZMP was moved into the support
         if self.config.momentum_feedforward:
             from hrpstop.control.momentum_feedforward import (
                 MomentumFeedforward,
@@ -226,14 +225,9 @@ class WalkingController:
         feet = {}
         sampled = {side: traj.sample(t) for side, traj in self.feet.items()}
         if self.cart_limit is not None:
-            standing = [
-                (float(pose[0]), float(pose[1]), float(pose[3]))
-                for side, (pose, _) in sampled.items()
-                if not self.feet[side].is_swinging(t)
-            ]
-            controller = self.generator.controller
-            if self.cart_limit.apply(controller, sample.zmp_in_world, standing):
-                self.cart_zmp_limited_ticks += 1
+            standing = [p for s, (p, _) in sampled.items() if not self.feet[s].is_swinging(t)]
+            xy_yaw = [(float(p[0]), float(p[1]), float(p[3])) for p in standing]
+            if self.cart_limit.apply(self.generator.controller, sample.zmp_in_world, xy_yaw):
                 sample = self.generator.sample_of_state(sample)
         for side, traj in self.feet.items():
             pose, rate = sampled[side]
