@@ -50,6 +50,10 @@ class IkGains:
     solver: str = "qp"  # "qp": RMC with limits as QP bounds; "pinv": the old pseudo-inverse
     qp_backend: str = "daqp"  # see hrpstop.control.qp.QP_BACKENDS
     soft_foot_weight: float = 1e4  # [1], foot rows' weight when the hard QP is infeasible
+    # [1] on a swing foot's rows [m/s, rad/s] while one of its leg's joints is at a limit
+    # (FootTarget.swinging): far below the CoM's and the waist's (100 each), so that
+    # the limit costs the swing foot's pose, not the body's balance.
+    yield_foot_weight: float = 1.0
     limit_margin: float = 0.01  # [rad], the QP keeps this far inside each position limit
     # [1/s], a joint may close at most this fraction per second of its distance to a
     # position limit (v <= γ (q_max - q)): it slows down exponentially instead of
@@ -59,7 +63,8 @@ class IkGains:
 
     def __post_init__(self) -> None:
         for key in (
-            "foot", "com", "waist", "posture", "damping", "soft_foot_weight", "limit_gain",
+            "foot", "com", "waist", "posture", "damping", "soft_foot_weight", "yield_foot_weight",
+            "limit_gain",
         ):  # fmt: skip
             check_positive(key, getattr(self, key))
         for key in (
@@ -101,11 +106,19 @@ class FootTarget:
 
     ``roll_pitch`` tilts the sole about its own x and y axes (the stabilizer's
     ankle compliance); the walking pattern itself keeps the soles flat.
+
+    ``swinging`` marks a foot in the air. Its pose is a hard constraint of the IK
+    like a standing foot's, until one of its own leg's joints reaches a position or
+    velocity limit: then that tick the foot's rows become a heavily weighted cost,
+    so the limit costs the swing foot's pose (reported as the foot-task residual)
+    instead of moving the rest of the body (the base, the standing leg and the
+    upper body) to keep it exact.
     """
 
     pose_xyz_yaw: np.ndarray  # (4,) [m, m, m, rad]
     rate_xyz_yaw: np.ndarray  # (4,) [m/s, m/s, m/s, rad/s]
     roll_pitch: tuple[float, float] = (0.0, 0.0)  # [rad] about the sole's x, then y
+    swinging: bool = False  # in the air: may yield to its own leg's joint limits
 
 
 @dataclass(frozen=True)

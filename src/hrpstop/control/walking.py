@@ -254,10 +254,7 @@ class WalkingController:
                     side, self._swing_phase(side, t), pose, sampled[other][0][:3]
                 )
                 roll, pitch = roll + float(extra[0]), pitch + float(extra[1])
-            if roll or pitch:
-                feet[side] = FootTarget(pose, rate, (roll, pitch))
-            else:
-                feet[side] = FootTarget(pose, rate)
+            feet[side] = FootTarget(pose, rate, (roll, pitch), self._swinging(side, t))
         dc, dc_rate = self._com_offset
         com = np.empty(3)
         np.add(sample.com_in_world, dc, out=com[:2])

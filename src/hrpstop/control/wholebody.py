@@ -48,7 +48,11 @@ import pinocchio as pin
 
 from hrpstop.constants import CONTROL_DT
 from hrpstop.control.ik_interface import IkGains, IkResult, WholeBodyTargets
-from hrpstop.control.kinematic_structure import trunk_joints, upper_body_joints
+from hrpstop.control.kinematic_structure import (
+    support_chain_joints,
+    trunk_joints,
+    upper_body_joints,
+)
 from hrpstop.control.qp import QpSolver
 from hrpstop.robots.description import RobotDescription
 
@@ -147,6 +151,15 @@ class WholeBodyIK:
         self._q_low_m = self._q_low + g.limit_margin
         self._q_high_m = self._q_high - g.limit_margin
         self._qp = QpSolver(self.gains.qp_backend, model.nv, 6 * len(self.foot_frames))
+        # Each leg's joints (robot.joint_names indices): a swing foot yields to their limits.
+        index = {n: i for i, n in enumerate(robot.joint_names)}
+        self._leg_joints = {
+            foot.side: np.array(
+                [index[model.names[j]] for j in support_chain_joints(model, [foot.sole_site])]
+            )
+            for foot in robot.feet
+        }
+        self._qp_yield: QpSolver | None = None  # the feet but one as constraints, built on use
         self._rot_ref = np.eye(3)  # scratch for the reference orientations
         self._feet_buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._lb = np.full(model.nv, -np.inf)
@@ -281,6 +294,21 @@ class WholeBodyIK:
         sol = self._qp.solve(H, c, j_feet, b_feet, self._lb, self._ub)
         relaxed = not sol.solved
         v = sol.x
+        yielding = self._yielding_rows(targets, v if sol.solved else None, low, high)
+        if yielding is not None:
+            # A swing foot's own leg is at a limit (or the feet and the limits cannot hold
+            # together): that foot's rows become a weighted cost; the standing foot stays hard.
+            ws = g.yield_foot_weight**2
+            j_s, b_s = j_feet[yielding], b_feet[yielding]
+            hard = ~yielding
+            if self._qp_yield is None:
+                self._qp_yield = QpSolver(g.qp_backend, self.model.nv, int(hard.sum()))
+            sol = self._qp_yield.solve(
+                H + ws * (j_s.T @ j_s), c - ws * (j_s.T @ b_s),
+                j_feet[hard], b_feet[hard], self._lb, self._ub,
+            )  # fmt: skip
+            relaxed = not sol.solved
+            v = sol.x
         if relaxed:
             # The feet and the limits cannot hold together: keep the limits, make the
             # feet a heavily weighted cost, and report the residual.
@@ -303,6 +331,37 @@ class WholeBodyIK:
         return IkResult(
             q_next.copy(), v, q_next[self._joint_q], joint_v, 1.0, limited, residual, relaxed
         )
+
+    def _yielding_rows(
+        self, targets: WholeBodyTargets, v: np.ndarray | None, low: np.ndarray, high: np.ndarray
+    ) -> np.ndarray | None:
+        """Foot rows to soften: those of a swing foot whose leg has a joint at a bound.
+
+        Args:
+            targets: The tick's targets (which feet swing).
+            v: The solution with every foot hard; None when that QP was infeasible,
+                and then the first swing foot's rows are softened whatever its leg.
+            low, high: The joints' velocity bounds of this tick.
+
+        Returns a boolean mask over the foot rows, or None when every swing leg is clear
+        (or when no foot stands, so that softening one would leave nothing hard).
+        """
+        feet = targets.feet
+        if not any(t.swinging for t in feet.values()) or all(t.swinging for t in feet.values()):
+            return None
+        joint_v = None if v is None else v[self._joint_v]
+        tol = 1e-6 * np.maximum(1.0, np.abs(high))
+        for k, (side, target) in enumerate(feet.items()):
+            if not target.swinging:
+                continue
+            leg = self._leg_joints[side]
+            if joint_v is None or np.any(
+                (joint_v[leg] >= high[leg] - tol[leg]) | (joint_v[leg] <= low[leg] + tol[leg])
+            ):
+                mask = np.zeros(6 * len(feet), dtype=bool)
+                mask[6 * k : 6 * k + 6] = True
+                return mask
+        return None
 
     def _solve_pinv(self, targets: WholeBodyTargets, dt: float) -> IkResult:
         """The previous solver: two priority levels, velocity scaling, position clipping."""
