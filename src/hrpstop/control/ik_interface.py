@@ -51,9 +51,10 @@ class IkGains:
     qp_backend: str = "daqp"  # see hrpstop.control.qp.QP_BACKENDS
     soft_foot_weight: float = 1e4  # [1], foot rows' weight when the hard QP is infeasible
     # [1] on a swing foot's rows [m/s, rad/s] while one of its leg's joints is at a limit
-    # (FootTarget.swinging): far below the CoM's and the waist's (100 each), so that
-    # the limit costs the swing foot's pose, not the body's balance.
-    yield_foot_weight: float = 1.0
+    # (FootTarget.swinging): a tenth of the upper body's posture weight, so that only
+    # the swing leg's own joints serve it and the limit costs the swing foot's pose, not
+    # the body's (with 1, kairo's base rose 50 mm to lift a foot whose ankle was held).
+    yield_foot_weight: float = 0.01
     limit_margin: float = 0.01  # [rad], the QP keeps this far inside each position limit
     # [1/s], a joint may close at most this fraction per second of its distance to a
     # position limit (v <= γ (q_max - q)): it slows down exponentially instead of
