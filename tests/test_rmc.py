@@ -217,6 +217,58 @@ def test_unreachable_feet_are_relaxed_and_reported(kairo, pin_model):
     assert relaxed and res.foot_task_residual > 1e-4
 
 
+def _lift_behind(robot, model, swinging):
+    """Stand on the left foot and lift the right 0.12 m back and 0.06 m up over 1 s.
+
+    Returns (base height change [m], largest upper-body joint move from half-sitting
+    [rad], largest reported foot-task residual [m], left sole drift [m]).
+    """
+    ik, targets = _standing(robot, model, IkGains(limit_margin=0.0))
+    z0 = ik.q[2]
+    left0 = ik.foot_pose("left").translation.copy()
+    start = targets.feet["right"].pose_xyz_yaw.copy()
+    worst = 0.0
+    for k in range(300):
+        s = min(k / 200, 1.0)
+        pose = start + np.array([-0.12 * s, 0.0, 0.06 * s, 0.0])
+        rate = np.array([-0.12, 0.0, 0.06, 0.0]) / (200 * DT) if k < 200 else np.zeros(4)
+        feet = {"left": targets.feet["left"], "right": FootTarget(pose, rate, swinging=swinging)}
+        res = ik.solve(dataclasses.replace(targets, feet=feet), DT)
+        worst = max(worst, res.foot_task_residual)
+        lo, hi = np.asarray(robot.position_limits).T
+        assert np.all(res.joint_angles >= lo - 1e-9) and np.all(res.joint_angles <= hi + 1e-9)
+    ik.update()
+    upper = [robot.joint_names.index(n) for n in ik.upper_body]
+    hs = np.asarray(robot.half_sitting)
+    move = float(np.max(np.abs(ik.joint_angles()[upper] - hs[upper])))
+    drift = float(np.linalg.norm(ik.foot_pose("left").translation - left0))
+    return float(ik.q[2] - z0), move, worst, drift
+
+
+def test_a_swing_foot_yields_to_its_own_legs_limit_and_the_body_stays(kairo, pin_model):
+    # The free lift: kairo's ankle has the range for it; the foot is met exactly.
+    dz_free, move_free, res_free, _ = _lift_behind(kairo, pin_model, swinging=True)
+    assert res_free < 1e-7
+    # The right ankle pitch held to ±0.05 rad about half-sitting: the lift cannot be
+    # met with the sole flat. A swinging foot yields: the body moves as in the free
+    # lift, the standing foot holds, and the swing foot's error is reported.
+    ankle = kairo.joint_names.index("right_ankle_pitch")
+    hs = kairo.half_sitting[ankle]
+    limits = list(kairo.position_limits)
+    limits[ankle] = (hs - 0.05, hs + 0.05)
+    tight = dataclasses.replace(kairo, position_limits=tuple(limits))
+    dz, move, residual, drift = _lift_behind(tight, pin_model, swinging=True)
+    assert abs(dz - dz_free) < 0.01  # [m]
+    assert move < move_free + 0.05  # [rad]
+    assert drift < 1e-4  # [m]
+    assert residual > 1e-3  # [m], the swing foot gave way, and says so
+    # Negative control: the same foot held as hard as a standing one raises the
+    # body and swings the upper body to keep it exact.
+    dz_hard, move_hard, residual_hard, _ = _lift_behind(tight, pin_model, swinging=False)
+    assert residual_hard < 1e-6
+    assert dz_hard - dz_free > 0.02 or move_hard > move_free + 0.5
+
+
 def _swing_angular_momentum(robot, model, gains):
     """RMS |L| [N m s] while the right foot swings forward and back, standing on the left."""
     ik, targets = _standing(robot, model, gains)

@@ -55,6 +55,9 @@ class IkGains:
     # the swing leg's own joints serve it and the limit costs the swing foot's pose, not
     # the body's (with 1, kairo's base rose 50 mm to lift a foot whose ankle was held).
     yield_foot_weight: float = 0.01
+    # False: a swing foot stays as hard as a standing one whatever its leg's limits
+    # (the behaviour before the yield, for comparison).
+    swing_foot_yields: bool = True
     limit_margin: float = 0.01  # [rad], the QP keeps this far inside each position limit
     # [1/s], a joint may close at most this fraction per second of its distance to a
     # position limit (v <= γ (q_max - q)): it slows down exponentially instead of
@@ -149,6 +152,7 @@ class IkResult:
     # displacement error plus half the sole length times its rotation error, over dt.
     foot_task_residual: float = 0.0
     feet_relaxed: bool = False  # the hard QP was infeasible; the feet were a weighted cost
+    swing_yielded: bool = False  # a swing foot gave way to its leg's limits (FootTarget.swinging)
 
 
 def ik_gains_for(robot: RobotDescription) -> IkGains:

@@ -329,8 +329,9 @@ class WholeBodyIK:
         q_next = pin.integrate(self.model, self.q, v * dt)
         self.q = q_next
         return IkResult(
-            q_next.copy(), v, q_next[self._joint_q], joint_v, 1.0, limited, residual, relaxed
-        )
+            q_next.copy(), v, q_next[self._joint_q], joint_v, 1.0, limited, residual, relaxed,
+            yielding is not None,
+        )  # fmt: skip
 
     def _yielding_rows(
         self, targets: WholeBodyTargets, v: np.ndarray | None, low: np.ndarray, high: np.ndarray
@@ -347,6 +348,8 @@ class WholeBodyIK:
         (or when no foot stands, so that softening one would leave nothing hard).
         """
         feet = targets.feet
+        if not self.gains.swing_foot_yields:
+            return None
         if not any(t.swinging for t in feet.values()) or all(t.swinging for t in feet.values()):
             return None
         joint_v = None if v is None else v[self._joint_v]

@@ -24,7 +24,10 @@ _UPPER_SERVO = ServoClass("", kp=1500.0, kv=30.0, armature=0.05)  # kairo's arm 
 
 # The walking controller's gains a robot file may set (the layers forbid robots/ to
 # import control/; tests/test_g1_walks.py checks these are fields of the dataclasses).
-WALKING_IK_KEYS = {"free_angular_momentum": bool, "angular_momentum_weight": float}
+WALKING_IK_KEYS = {
+    "free_angular_momentum": bool, "angular_momentum_weight": float,
+    "swing_foot_yields": bool, "yield_foot_weight": float,
+}  # fmt: skip
 WALKING_STABILIZER_KEYS = {
     "dcm": float, "cop": float, "cop_time": float, "cop_margin": float,
     "state_feedback": float, "attitude": float, "cart_zmp_margin": float,

@@ -13,17 +13,22 @@ __all__ = ["MomentumObserver"]
 
 
 class MomentumObserver(Observer):
-    """Accumulates ``angular_momentum_rms`` [N m s] and ``max_foot_task_residual`` [m].
+    """Accumulates ``angular_momentum_rms`` [N m s], ``max_foot_task_residual`` [m]
+    and ``swing_yield_time`` [s].
 
     The angular momentum about the CoM is computed with Pinocchio from MuJoCo's
     measured joint positions and velocities each tick (not from the IK's targets);
-    the residual is the whole-body IK's largest foot-task residual.
+    the residual is the whole-body IK's largest foot-task residual, a swing foot's
+    included; the yield time counts the ticks on which a swing foot gave way to its
+    leg's joint limits (:attr:`hrpstop.control.ik_interface.FootTarget.swinging`).
     """
 
     def __init__(self) -> None:
         self._sq = 0.0
         self._n = 0
         self.max_residual = 0.0
+        self._yield_ticks = 0
+        self._dt = 0.0
 
     def on_start(self, loop: Loop) -> None:
         """Prepare the Pinocchio model and the MuJoCo-to-Pinocchio mapping."""
@@ -31,6 +36,7 @@ class MomentumObserver(Observer):
         self._model = loading.pinocchio_model(robot)
         self._data = self._model.createData()
         self._mapping = loading.joint_mapping(robot)
+        self._dt = loop.session.dt
 
     def on_tick(self, loop: Loop, out: Any, meas: Any) -> None:
         """Add this tick."""
@@ -42,12 +48,16 @@ class MomentumObserver(Observer):
         self._n += 1
         res = getattr(out.ik, "foot_task_residual", 0.0)
         self.max_residual = max(self.max_residual, float(res))
+        self._yield_ticks += bool(getattr(out.ik, "swing_yielded", False))
 
     def summary(self) -> dict[str, float | None]:
-        """The two figures (None before the first tick)."""
+        """The three figures (None before the first tick)."""
         if not self._n:
-            return {"angular_momentum_rms": None, "max_foot_task_residual": None}
+            return dict.fromkeys(
+                ("angular_momentum_rms", "max_foot_task_residual", "swing_yield_time")
+            )
         return {
             "angular_momentum_rms": math.sqrt(self._sq / self._n),
             "max_foot_task_residual": self.max_residual,
+            "swing_yield_time": self._yield_ticks * self._dt,
         }

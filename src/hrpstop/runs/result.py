@@ -26,6 +26,7 @@ BALANCE_KEYS = (
     "com_estimation_error_rms",
     "angular_momentum_rms",
     "max_foot_task_residual",
+    "swing_yield_time",
 )
 
 
