@@ -54,6 +54,8 @@ COLUMNS = (
     "max_slip",
     "zmp_error_rms",
     "touchdown_error",
+    "max_foot_task_residual",
+    "swing_yield_time",
     "at_rest",
     "steps_after_command",
     "shared_with",
