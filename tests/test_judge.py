@@ -92,3 +92,23 @@ def test_an_early_touchdown_late_in_the_swing_is_a_support_foot_for_the_stabiliz
         c.contact.state[SIDES.index(step.foot)] = True  # the F/T sees the foot down
         assert c._swinging(step.foot, late) is expected
         assert c._swinging(step.foot, early_phase) is True  # mid-swing: a spike, not support
+
+
+def test_a_foot_in_the_air_when_judging_starts_lifted_off_at_its_planned_lift_off():
+    # A sweep judges from the stop command. When the command comes a few ticks after a
+    # lift-off, that foot's lift-off chatter (Alexander: 20 N, then 88 N) must count as
+    # a bounce, not as the step's landing (it gave touchdown_error 1.185 s, not 0.015 s).
+    from hrpstop.runs.judge import BalanceJudge
+    from hrpstop.runs.loop import Loop
+
+    kairo = get_robot("kairo")
+    plan = straight_walk(walk_params_for(kairo, 2))
+    session = Session(kairo, plan)
+    step = plan.steps[0]
+    session.advance_to(step.liftoff_time + 0.05)
+    judge = BalanceJudge()
+    judge.on_start(Loop(session, [judge]))
+    k = SIDES.index(step.foot)
+    assert not judge._touch.state[k]  # the foot is in the air
+    assert judge._off_since[k] == pytest.approx(step.liftoff_time)
+    assert judge._off_since[1 - k] == -np.inf  # the standing foot never lifted

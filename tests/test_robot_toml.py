@@ -542,3 +542,30 @@ def test_sole_links_imply_the_ankle_height_and_offset(tmp_path):
     )
     with pytest.raises(RobotError, match=r"\['ankle_height'\] come from sole_links"):
         get_robot(path)
+
+
+def test_a_robot_files_cache_key_is_the_same_in_every_process(tmp_path):
+    """The mass that scales the servo gains is summed in a fixed order: a set's order
+    changes with PYTHONHASHSEED, and with it the sum's last bit, the gains and the
+    converted model's cache key (G1's plain file had two keys over five seeds)."""
+    import os
+    import subprocess
+    import sys
+
+    path = Path(__file__).resolve().parents[1] / "models" / "g1" / "g1_plain.toml"
+    code = (
+        "import warnings; warnings.simplefilter('ignore')\n"
+        "import hrpstop.robots.urdf_config as uc\n"
+        "keys = []; f = uc.HumanoidUrdfConfig.fingerprint\n"
+        "uc.HumanoidUrdfConfig.fingerprint = lambda self: keys.append(f(self)) or keys[-1]\n"
+        "from hrpstop.robots import get_robot\n"
+        f"get_robot({str(path)!r}); print(sorted(set(keys)))\n"
+    )
+    seen = set()
+    for seed in range(6):
+        env = {**os.environ, "PYTHONHASHSEED": str(seed), "HRPSTOP_CACHE_DIR": str(tmp_path)}
+        out = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        )
+        seen.add(out.stdout.strip())
+    assert len(seen) == 1, seen

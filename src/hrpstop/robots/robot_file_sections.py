@@ -104,7 +104,8 @@ def read_sole(
     missing = [k for k in required if k not in sole]
     if missing and urdf is not None:
         raise RobotError(
-            f"robot file {path}: [sole] lacks {missing}; give them or set infer = true"
+            f"robot file {path}: [sole] lacks {missing}; give them, or set infer = true "
+            "if the feet have box, sphere or cylinder collision geometry"
         )
     try:
         geometry = SoleGeometry(

@@ -9,6 +9,7 @@ file and the element.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -95,4 +96,4 @@ def reachable_mass(links: dict, children: dict[str, list], root: str) -> tuple[f
         stack.extend(j.child for j in children.get(link, []))
     mass = lambda link: 0.0 if link.inertial is None else float(link.inertial.mass)  # noqa: E731
     dropped = [n for n, link in links.items() if n not in seen and mass(link) > MIN_MASS]
-    return sum(mass(links[n]) for n in seen), dropped
+    return math.fsum(mass(links[n]) for n in sorted(seen)), dropped  # the same in every process

@@ -129,9 +129,17 @@ class BalanceJudge(Observer):
         self._zmp_n = 0
         self.touchdowns: list[tuple[str, float, float]] = []  # (side, actual, planned) [s]
         self.bounces = 0
-        self._off_since = [-math.inf, -math.inf]  # [s] when each foot last lifted off
         # [s] when each foot last came down (a foot on the floor at the start: then).
         t0 = float(loop.session.time)
+        # [s] when each foot last lifted off. A foot already in the air when judging starts
+        # (a sweep judges from the command) lifted off at its planned step's lift-off, so
+        # that its lift-off chatter is a bounce, not that step's landing.
+        plan = loop.session.controller.plan
+        self._off_since = [-math.inf, -math.inf]
+        for k, (side, on) in enumerate(zip(SIDES, self._touch.state, strict=True)):
+            step = None if on else _planned_step(plan, side, t0 + 1e-9)
+            if not on:
+                self._off_since[k] = t0 if step is None else min(t0, step.liftoff_time)
         self._down_since = [t0 if on else -math.inf for on in self._touch.state]
         self._last_com: np.ndarray | None = None
         self.fell = False
