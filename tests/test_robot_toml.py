@@ -435,6 +435,19 @@ def test_example_romeo_file_loads_with_its_two_impossible_inertias_balanced():
     assert compare_engines(robot).max_frame_error < 1e-9
 
 
+def test_example_alexander_file_loads_without_any_collision_geometry():
+    """IHMC Alexander's lower body: visual meshes only, so the sole is given; the SRDF's
+    state names upper-body joints this URDF lacks (left out with a warning)."""
+    from hrpstop.robots.consistency import compare_engines
+
+    path = Path(__file__).resolve().parents[1] / "models" / "alexander" / "alexander.toml"
+    with pytest.warns(RobotWarning):
+        robot = get_robot(path)
+    assert robot.mass == pytest.approx(49.08, abs=0.01)
+    assert robot.sole.length == pytest.approx(0.20) and robot.sole.width == pytest.approx(0.088)
+    assert compare_engines(robot).max_frame_error < 1e-9
+
+
 def test_mjcf_robot_file_in_hrpstop_conventions(tmp_path):
     """A robot file may name an MJCF that already has hrpstop's sites, sensors and keyframe."""
     kairo_xml = Path(__file__).resolve().parents[1] / "models" / "kairo" / "kairo.xml"
