@@ -79,7 +79,8 @@ def test_the_maps_step_range_follows_the_gait_or_icub_falls(tmp_path):
     """Physics: at t_c = 0 the paper's rule takes the longest landing of the map's grid.
     With the grid's s1 range and T_s1 span in iCub's own step length and single support
     (the default) the stop holds; with HRP-2's (-0.2..0.3 m, 1.6 s; negative control) the
-    rule steps 0.2 m backwards 1.6 s later and iCub falls."""
+    rule steps 0.2 m backwards 1.6 s later and iCub fails by the rule (0.26 s at the edge;
+    it fell until the swing foot yielded to its leg's joint limits)."""
     from hrpstop.cli import main
 
     config = tmp_path / "paper_grid.toml"
@@ -92,6 +93,4 @@ def test_the_maps_step_range_follows_the_gait_or_icub_falls(tmp_path):
     assert not judged["failed"], judged["failure_reason"]
     paper, judged_paper = _stop_at_single_support_start(paper_map)
     assert paper.s1 == pytest.approx(-0.2, abs=1e-6) and paper.ts1 == pytest.approx(1.6)
-    assert judged_paper["failed"] and judged_paper["failure_reason"].startswith("fall"), (
-        judged_paper
-    )
+    assert judged_paper["failed"] and judged_paper["edge_time"] > 0.1, judged_paper  # [s]
