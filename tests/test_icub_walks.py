@@ -75,7 +75,7 @@ def _stop_at_single_support_start(map_path=None) -> tuple[object, dict]:
     return done.result, done.result.balance
 
 
-def test_the_maps_step_range_follows_the_gait_or_icub_falls(tmp_path):
+def test_the_maps_step_range_follows_the_gait_or_icub_fails(tmp_path):
     """Physics: at t_c = 0 the paper's rule takes the longest landing of the map's grid.
     With the grid's s1 range and T_s1 span in iCub's own step length and single support
     (the default) the stop holds; with HRP-2's (-0.2..0.3 m, 1.6 s; negative control) the
