@@ -68,11 +68,10 @@ def _yaw_rotation(yaw: float, out: np.ndarray | None = None) -> np.ndarray:
     return out
 
 
-def _damped_pinv(jac: np.ndarray, damping: float) -> np.ndarray:
-    """J^T (J J^T + λ I)^-1."""
-    jjt = jac @ jac.T
-    jjt[np.diag_indices_from(jjt)] += damping
-    return np.linalg.solve(jjt, jac).T
+def _at_bounds(joint_v: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Which joint rates sit on their lower or upper bound (to a relative 1e-6)."""
+    tol = 1e-6 * np.maximum(1.0, np.abs(high))
+    return (joint_v >= high - tol) | (joint_v <= low + tol)
 
 
 class WholeBodyIK:
@@ -256,7 +255,9 @@ class WholeBodyIK:
     def solve(self, targets: WholeBodyTargets, dt: float) -> IkResult:
         """Compute the velocity for ``targets``, integrate it over ``dt`` and return the result."""
         if self.gains.solver == "pinv":
-            return self._solve_pinv(targets, dt)
+            from hrpstop.control.wholebody_pinv import solve_pinv
+
+            return solve_pinv(self, targets, dt)
         return self._solve_qp(targets, dt)
 
     def _solve_qp(self, targets: WholeBodyTargets, dt: float) -> IkResult:
@@ -323,8 +324,7 @@ class WholeBodyIK:
         v = np.minimum(np.maximum(v, self._lb), self._ub)  # solver tolerance only (≈1e-9)
         residual = self._foot_residual(j_feet, b_feet, v, dt)
         joint_v = v[self._joint_v]
-        tol = 1e-6 * np.maximum(1.0, np.abs(high))
-        at_limit = np.nonzero((joint_v >= high - tol) | (joint_v <= low + tol))[0]
+        at_limit = np.nonzero(_at_bounds(joint_v, low, high))[0]
         limited = tuple(self.robot.joint_names[i] for i in at_limit)
         q_next = pin.integrate(self.model, self.q, v * dt)
         self.q = q_next
@@ -342,7 +342,8 @@ class WholeBodyIK:
             targets: The tick's targets (which feet swing).
             v: The solution with every foot hard; None when that QP was infeasible,
                 and then the first swing foot's rows are softened whatever its leg.
-            low, high: The joints' velocity bounds of this tick.
+            low: The joints' lower velocity bounds of this tick [rad/s].
+            high: Their upper velocity bounds [rad/s].
 
         Returns a boolean mask over the foot rows, or None when every swing leg is clear
         (or when no foot stands, so that softening one would leave nothing hard).
@@ -352,81 +353,15 @@ class WholeBodyIK:
             return None
         if not any(t.swinging for t in feet.values()) or all(t.swinging for t in feet.values()):
             return None
-        joint_v = None if v is None else v[self._joint_v]
-        tol = 1e-6 * np.maximum(1.0, np.abs(high))
+        at_bound = None if v is None else _at_bounds(v[self._joint_v], low, high)
         for k, (side, target) in enumerate(feet.items()):
             if not target.swinging:
                 continue
-            leg = self._leg_joints[side]
-            if joint_v is None or np.any(
-                (joint_v[leg] >= high[leg] - tol[leg]) | (joint_v[leg] <= low[leg] + tol[leg])
-            ):
+            if at_bound is None or at_bound[self._leg_joints[side]].any():
                 mask = np.zeros(6 * len(feet), dtype=bool)
                 mask[6 * k : 6 * k + 6] = True
                 return mask
         return None
-
-    def _solve_pinv(self, targets: WholeBodyTargets, dt: float) -> IkResult:
-        """The previous solver: two priority levels, velocity scaling, position clipping."""
-        g = self.gains
-        self.update()
-        nv = self.model.nv
-        j1, b1 = self._feet_task(targets)
-        j1_pinv = _damped_pinv(j1, 1e-8)
-        v1 = j1_pinv @ b1
-        n1 = np.eye(nv) - j1_pinv @ j1
-        rows, rhs = [], []
-        com_err = targets.com_in_world - self.com()
-        rows.append(self.com_jacobian())
-        rhs.append(targets.com_velocity_in_world + g.com * com_err)
-        j_base, b_base = self._waist_task(targets)
-        rows.append(g.waist_weight * j_base)
-        rhs.append(g.waist_weight * b_base)
-        w_l = g.selection_weights[3:]
-        if w_l.any():
-            l_ref = (
-                np.zeros(3)
-                if targets.angular_momentum_in_world is None
-                else np.asarray(targets.angular_momentum_in_world, float)
-            )
-            rows.append(w_l[:, None] * self.data.Ag[3:] / self.mass)
-            rhs.append(w_l * l_ref / self.mass)
-        if self._upper.size:
-            q_err = self._half_sitting_upper - self.q[self._joint_q[self._upper]]
-            rows.append(self._posture_rows)
-            rhs.append(self._posture_w * g.posture * q_err)
-        j2 = np.vstack(rows)
-        b2 = np.concatenate(rhs)
-        j2n = j2 @ n1
-        v = v1 + n1 @ (_damped_pinv(j2n, 1e-8) @ (b2 - j2 @ v1))
-        joint_v = v[self._joint_v]
-        ratios = np.abs(joint_v) / self._vel_limit
-        worst = float(ratios.max())
-        scale = 1.0 if worst <= 1.0 else 1.0 / worst
-        limited = [self.robot.joint_names[i] for i in np.nonzero(ratios > 1.0)[0]]
-        v = v * scale
-        q_next = pin.integrate(self.model, self.q, v * dt)
-        joints = q_next[self._joint_q]
-        clipped = np.clip(joints, self._q_low, self._q_high)
-        limited += [
-            self.robot.joint_names[i]
-            for i in np.nonzero(clipped != joints)[0]
-            if self.robot.joint_names[i] not in limited
-        ]
-        q_next[self._joint_q] = clipped
-        # The velocity actually realised (scaled and clipped) against the foot task.
-        v_real = pin.difference(self.model, self.q, q_next) / dt
-        residual = self._foot_residual(j1, b1, v_real, dt)
-        self.q = q_next
-        return IkResult(
-            q_next.copy(),
-            v,
-            clipped.copy(),
-            v[self._joint_v].copy(),
-            scale,
-            tuple(limited),
-            residual,
-        )
 
     def converge(
         self, targets: WholeBodyTargets, dt: float = CONTROL_DT, iterations: int = 400

@@ -27,6 +27,12 @@ __all__ = [
 ]
 
 
+_GIVE_SOLE = (
+    "give [sole] length, width, ankle_to_heel and ankle_height (and offset when the sole "
+    "point is not below the ankle), or sole_links with length, width and ankle_to_heel"
+)
+
+
 def load_urdf(path: Path | str) -> Any:
     """Read a URDF with yourdfpy (no meshes, no scene graph).
 
@@ -170,7 +176,7 @@ def _collision_points(link: Any, transform: np.ndarray, path: Path) -> list[np.n
         else:
             raise RobotError(
                 f"URDF {path}: link {link.name!r} collision {k} is a mesh (or empty); the sole "
-                "cannot be inferred from meshes, give [sole] length, width, ankle_to_heel and ankle_height (and offset when the sole point is not below the ankle), or sole_links with length, width and ankle_to_heel"
+                "cannot be inferred from meshes; " + _GIVE_SOLE
             )
         points += [pose[:3, :3] @ q + pose[:3, 3] for q in local]
     return points
@@ -219,7 +225,7 @@ def infer_sole(
     if not points:
         raise RobotError(
             f"URDF {path}: the foot {ankle_link!r} has no collision geometry to infer the sole "
-            "from; give [sole] length, width, ankle_to_heel and ankle_height (and offset when the sole point is not below the ankle), or sole_links with length, width and ankle_to_heel"
+            "from; " + _GIVE_SOLE
         )
     cloud = np.array(points)  # (n, 3)
     bottom = float(cloud[:, 2].min())
@@ -231,7 +237,7 @@ def infer_sole(
     if length < 0.02 or width < 0.02:
         raise RobotError(
             f"URDF {path}: the lowest collision points of {ankle_link!r} span only "
-            f"{length:.3f} m x {width:.3f} m; give [sole] length, width, ankle_to_heel and ankle_height (and offset when the sole point is not below the ankle), or sole_links with length, width and ankle_to_heel"
+            f"{length:.3f} m x {width:.3f} m; " + _GIVE_SOLE
         )
     if bottom >= 0:
         raise RobotError(

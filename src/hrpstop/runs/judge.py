@@ -137,8 +137,8 @@ class BalanceJudge(Observer):
         plan = loop.session.controller.plan
         self._off_since = [-math.inf, -math.inf]
         for k, (side, on) in enumerate(zip(SIDES, self._touch.state, strict=True)):
-            step = None if on else _planned_step(plan, side, t0 + 1e-9)
             if not on:
+                step = _planned_step(plan, side, t0 + 1e-9)
                 self._off_since[k] = t0 if step is None else min(t0, step.liftoff_time)
         self._down_since = [t0 if on else -math.inf for on in self._touch.state]
         self._last_com: np.ndarray | None = None

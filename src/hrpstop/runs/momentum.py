@@ -13,8 +13,10 @@ __all__ = ["MomentumObserver"]
 
 
 class MomentumObserver(Observer):
-    """Accumulates ``angular_momentum_rms`` [N m s], ``max_foot_task_residual`` [m]
-    and ``swing_yield_time`` [s].
+    """Accumulates the run's momentum and IK figures.
+
+    ``angular_momentum_rms`` [N m s], ``max_foot_task_residual`` [m] and
+    ``swing_yield_time`` [s].
 
     The angular momentum about the CoM is computed with Pinocchio from MuJoCo's
     measured joint positions and velocities each tick (not from the IK's targets);
