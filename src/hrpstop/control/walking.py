@@ -307,7 +307,7 @@ class WalkingController:
             targets = np.array([self._last_out.feet[s].pose_xyz_yaw[:3] for s in SIDES])
         est = self.estimator.update(meas, truth=meas.com_in_world, feet_targets=targets)
         if self.config.com_source == "estimate":
-            meas = dataclasses.replace(meas, com_in_world=est)
+            meas = meas.with_com(est)
         events = self.contact.update(meas.normal_force)
         if self.touchdown is not None and self._last_out is not None:
             t = self._last_out.time

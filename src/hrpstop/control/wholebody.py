@@ -59,11 +59,10 @@ from hrpstop.robots.description import RobotDescription
 __all__ = ["WholeBodyIK"]
 
 
-def _yaw_rotation(yaw: float, out: np.ndarray | None = None) -> np.ndarray:
-    """Rotation about world z by ``yaw`` [rad], written into ``out`` when given."""
+def _yaw_rotation(yaw: float) -> np.ndarray:
+    """Rotation about world z by ``yaw`` [rad]."""
     c, s = math.cos(yaw), math.sin(yaw)
-    if out is None:
-        out = np.eye(3)
+    out = np.eye(3)
     out[0, 0], out[0, 1], out[1, 0], out[1, 1] = c, -s, s, c
     return out
 
@@ -144,6 +143,7 @@ class WholeBodyIK:
             self._half_sitting[self._upper], lo_u + clear, hi_u - clear
         )
         self._h_diag = np.full(model.nv, g.damping)
+        self._diag = np.arange(model.nv)
         self._h_diag[self._upper_v] += self._posture_w2
         self._rows = np.zeros((9, model.nv))
         self._rows_rhs = np.zeros(9)
@@ -159,7 +159,7 @@ class WholeBodyIK:
             for foot in robot.feet
         }
         self._qp_yield: QpSolver | None = None  # the feet but one as constraints, built on use
-        self._rot_ref = np.eye(3)  # scratch for the reference orientations
+        self._yaw_cache: dict[float, np.ndarray] = {}  # reference yaw rotations, read-only
         self._feet_buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._lb = np.full(model.nv, -np.inf)
         self._ub = np.full(model.nv, np.inf)
@@ -215,7 +215,7 @@ class WholeBodyIK:
             buffers = (np.empty((6 * n, self.model.nv)), np.empty(6 * n))
             self._feet_buffers[n] = buffers
         jac, rhs = buffers
-        rot_ref = self._rot_ref
+        yaw_matrix = self._yaw_matrix
         data, model, world = self.data, self.model, pin.LOCAL_WORLD_ALIGNED
         placements, frames, log3 = data.oMf, self.foot_frames, pin.log3
         i = 0
@@ -224,10 +224,10 @@ class WholeBodyIK:
             pose = placements[frame]
             rot = pose.rotation
             pose_ref, rate_ref = target.pose_xyz_yaw, target.rate_xyz_yaw
-            ref = _yaw_rotation(float(pose_ref[3]), rot_ref)
+            ref = yaw_matrix(float(pose_ref[3]))
             if target.roll_pitch != (0.0, 0.0):
                 roll, pitch = target.roll_pitch
-                ref = rot_ref @ pin.rpy.rpyToMatrix(roll, pitch, 0.0)
+                ref = ref @ pin.rpy.rpyToMatrix(roll, pitch, 0.0)
             rhs[i : i + 3] = rate_ref[:3] + k_f * (pose_ref[:3] - pose.translation)
             rhs[i + 3 : i + 6] = k_f * (rot @ log3(rot.T @ ref))  # in world
             rhs[i + 5] += rate_ref[3]
@@ -235,9 +235,19 @@ class WholeBodyIK:
             i += 6
         return jac, rhs
 
+    def _yaw_matrix(self, yaw: float) -> np.ndarray:
+        """Rotation about world z by ``yaw`` [rad], read-only, cached for the walk's few yaws."""
+        rot = self._yaw_cache.get(yaw)
+        if rot is None:
+            if len(self._yaw_cache) >= 64:  # a turning walk: keep the cache small
+                self._yaw_cache.clear()
+            rot = self._yaw_cache[yaw] = _yaw_rotation(yaw)
+            rot.flags.writeable = False
+        return rot
+
     def _waist_task(self, targets: WholeBodyTargets) -> tuple[np.ndarray, np.ndarray]:
         base_rot = self.data.oMi[1].rotation
-        ref = _yaw_rotation(float(targets.waist_yaw), self._rot_ref)
+        ref = self._yaw_matrix(float(targets.waist_yaw))
         waist_err = base_rot @ pin.log3(base_rot.T @ ref)
         j_base = pin.getJointJacobian(self.model, self.data, 1, pin.LOCAL_WORLD_ALIGNED)
         return j_base[3:], self.gains.waist * waist_err
@@ -278,7 +288,7 @@ class WholeBodyIK:
         np.multiply(g.waist_weight, j_base, out=rows[6:])
         np.multiply(g.waist_weight, b_base, out=r[6:])
         H = rows.T @ rows  # (nv, nv)
-        H.flat[:: H.shape[0] + 1] += self._h_diag  # damping + diagonal posture rows
+        H[self._diag, self._diag] += self._h_diag  # damping + diagonal posture rows
         c = -(rows.T @ r)  # (nv,)
         qj = self.q[self._joint_q]
         if self._upper.size:
@@ -294,8 +304,15 @@ class WholeBodyIK:
         self._ub[self._joint_v] = high
         sol = self._qp.solve(H, c, j_feet, b_feet, self._lb, self._ub)
         relaxed = not sol.solved
-        v = sol.x
-        yielding = self._yielding_rows(targets, v if sol.solved else None, low, high)
+        v = at_bound = joint_v = None
+        if sol.solved:
+            # Clipping moves only rates outside their bounds onto them, so which joints
+            # are at a bound is the same before and after it: one test serves both the
+            # yield and the report.
+            v = np.minimum(np.maximum(sol.x, self._lb), self._ub)  # solver tolerance (≈1e-9)
+            joint_v = v[self._joint_v]
+            at_bound = _at_bounds(joint_v, low, high)
+        yielding = self._yielding_rows(targets, at_bound)
         if yielding is not None:
             # A swing foot's own leg is at a limit (or the feet and the limits cannot hold
             # together): that foot's rows become a weighted cost; the standing foot stays hard.
@@ -309,7 +326,7 @@ class WholeBodyIK:
                 j_feet[hard], b_feet[hard], self._lb, self._ub,
             )  # fmt: skip
             relaxed = not sol.solved
-            v = sol.x
+            v = at_bound = None
         if relaxed:
             # The feet and the limits cannot hold together: keep the limits, make the
             # feet a heavily weighted cost, and report the residual.
@@ -320,12 +337,16 @@ class WholeBodyIK:
                 H + ws * (j_feet.T @ j_feet), c - ws * (j_feet.T @ b_feet),
                 np.zeros((0, nv)), np.zeros(0), self._lb, self._ub,
             )  # fmt: skip
-            v = sol2.x if sol2.solved else np.zeros(nv)
-        v = np.minimum(np.maximum(v, self._lb), self._ub)  # solver tolerance only (≈1e-9)
+            sol = sol2 if sol2.solved else None
+        if at_bound is None:
+            x = np.zeros(self.model.nv) if sol is None else sol.x
+            v = np.minimum(np.maximum(x, self._lb), self._ub)  # solver tolerance (≈1e-9)
+            joint_v = v[self._joint_v]
+            at_bound = _at_bounds(joint_v, low, high)
         residual = self._foot_residual(j_feet, b_feet, v, dt)
-        joint_v = v[self._joint_v]
-        at_limit = np.nonzero(_at_bounds(joint_v, low, high))[0]
-        limited = tuple(self.robot.joint_names[i] for i in at_limit)
+        at_limit = np.flatnonzero(at_bound)
+        names = self.robot.joint_names
+        limited = tuple([names[i] for i in at_limit.tolist()]) if at_limit.size else ()
         q_next = pin.integrate(self.model, self.q, v * dt)
         self.q = q_next
         return IkResult(
@@ -334,30 +355,27 @@ class WholeBodyIK:
         )  # fmt: skip
 
     def _yielding_rows(
-        self, targets: WholeBodyTargets, v: np.ndarray | None, low: np.ndarray, high: np.ndarray
+        self, targets: WholeBodyTargets, at_bound: np.ndarray | None
     ) -> np.ndarray | None:
         """Foot rows to soften: those of a swing foot whose leg has a joint at a bound.
 
         Args:
             targets: The tick's targets (which feet swing).
-            v: The solution with every foot hard; None when that QP was infeasible,
-                and then the first swing foot's rows are softened whatever its leg.
-            low: The joints' lower velocity bounds of this tick [rad/s].
-            high: Their upper velocity bounds [rad/s].
+            at_bound: Which joints (``robot.joint_names`` order) are at a bound in the
+                solution with every foot hard; None when that QP was infeasible, and
+                then the first swing foot's rows are softened whatever its leg.
 
         Returns a boolean mask over the foot rows, or None when every swing leg is clear
         (or when no foot stands, so that softening one would leave nothing hard).
         """
-        feet = targets.feet
         if not self.gains.swing_foot_yields:
             return None
-        if not any(t.swinging for t in feet.values()) or all(t.swinging for t in feet.values()):
+        feet = targets.feet
+        swinging = [t.swinging for t in feet.values()]
+        if not any(swinging) or all(swinging):
             return None
-        at_bound = None if v is None else _at_bounds(v[self._joint_v], low, high)
-        for k, (side, target) in enumerate(feet.items()):
-            if not target.swinging:
-                continue
-            if at_bound is None or at_bound[self._leg_joints[side]].any():
+        for k, (side, swings) in enumerate(zip(feet, swinging, strict=True)):
+            if swings and (at_bound is None or at_bound[self._leg_joints[side]].any()):
                 mask = np.zeros(6 * len(feet), dtype=bool)
                 mask[6 * k : 6 * k + 6] = True
                 return mask

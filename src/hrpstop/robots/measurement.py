@@ -6,6 +6,7 @@ The simulator (:mod:`hrpstop.sim`) produces it; the walking controller
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,3 +35,13 @@ class Measurement:
     base_orientation_in_world: np.ndarray | None = None  # (4,) quaternion, wxyz order
     base_angular_velocity_in_base: np.ndarray | None = None  # (3,) gyro [rad/s]
     joint_angles: np.ndarray | None = None  # encoders, robot.joint_names order [rad]
+
+    def with_com(self, com_in_world: np.ndarray) -> Measurement:
+        """This measurement with another CoM [m] (the estimator's), fields shared.
+
+        ``dataclasses.replace`` would do the same through ``__init__``; this runs every
+        control tick, and a shallow copy costs a third of it.
+        """
+        new = copy.copy(self)
+        object.__setattr__(new, "com_in_world", com_in_world)
+        return new

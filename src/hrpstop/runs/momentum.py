@@ -15,8 +15,9 @@ __all__ = ["MomentumObserver"]
 class MomentumObserver(Observer):
     """Accumulates the run's momentum and IK figures.
 
-    ``angular_momentum_rms`` [N m s], ``max_foot_task_residual`` [m] and
-    ``swing_yield_time`` [s].
+    ``angular_momentum_rms`` [N m s], ``max_foot_task_residual`` [m],
+    ``swing_yield_time`` [s] and ``ik_limited_ticks`` (ticks on which the IK held a
+    joint at a position or velocity limit).
 
     The angular momentum about the CoM is computed with Pinocchio from MuJoCo's
     measured joint positions and velocities each tick (not from the IK's targets);
@@ -30,6 +31,7 @@ class MomentumObserver(Observer):
         self._n = 0
         self.max_residual = 0.0
         self._yield_ticks = 0
+        self._limited_ticks = 0
         self._dt = 0.0
 
     def on_start(self, loop: Loop) -> None:
@@ -51,15 +53,22 @@ class MomentumObserver(Observer):
         res = getattr(out.ik, "foot_task_residual", 0.0)
         self.max_residual = max(self.max_residual, float(res))
         self._yield_ticks += bool(getattr(out.ik, "swing_yielded", False))
+        self._limited_ticks += bool(getattr(out.ik, "limited_joints", ()))
 
-    def summary(self) -> dict[str, float | None]:
-        """The three figures (None before the first tick)."""
+    def summary(self) -> dict[str, float | int | None]:
+        """The four figures (None before the first tick)."""
         if not self._n:
             return dict.fromkeys(
-                ("angular_momentum_rms", "max_foot_task_residual", "swing_yield_time")
+                (
+                    "angular_momentum_rms",
+                    "max_foot_task_residual",
+                    "swing_yield_time",
+                    "ik_limited_ticks",
+                )
             )
         return {
             "angular_momentum_rms": math.sqrt(self._sq / self._n),
             "max_foot_task_residual": self.max_residual,
             "swing_yield_time": self._yield_ticks * self._dt,
+            "ik_limited_ticks": self._limited_ticks,
         }

@@ -27,6 +27,7 @@ BALANCE_KEYS = (
     "angular_momentum_rms",
     "max_foot_task_residual",
     "swing_yield_time",
+    "ik_limited_ticks",
 )
 
 

@@ -29,7 +29,6 @@ class Trace:
     feet_targets: list[np.ndarray] = field(default_factory=list)  # (2, 4) per tick
     qpos: list[np.ndarray] = field(default_factory=list)
     events: list[tuple[float, str]] = field(default_factory=list)  # (time [s], text)
-    limited_ticks: int = 0
 
     def add(self, out: TickOutput, meas: Measurement, qpos: np.ndarray) -> None:
         """Record one tick."""
@@ -43,7 +42,6 @@ class Trace:
         self.polygons.append(meas.support_polygon_in_world)
         self.feet_targets.append(np.stack([out.feet[s].pose_xyz_yaw for s in ("left", "right")]))
         self.qpos.append(qpos.copy())
-        self.limited_ticks += bool(out.ik.limited_joints)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The per-tick series as arrays."""

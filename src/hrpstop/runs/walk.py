@@ -86,7 +86,6 @@ def run_plan(
         "min_support_margin": float(np.nanmin(arr["support_margin"])),
         "simulated_time": float(len(trace.time) * controller.dt),
         "realtime_factor": float(len(trace.time) * controller.dt / wall),
-        "ik_limited_ticks": trace.limited_ticks,
         "stabilizer": controller.stabilizer is not None,
         "ramp_feedforward": controller.config.ramp_feedforward,
         "deflection": controller.config.deflection_mode,
