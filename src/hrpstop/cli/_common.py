@@ -78,6 +78,13 @@ def add_controller_switches(p: Any) -> None:
     add_feedforward_option(p)
     add_servo_ramp_option(p)
     add_deflection_option(p)
+    _add_switch(
+        p,
+        "--step-adjustment",
+        "push recovery by stepping: a DCM error beyond the ankle's reach in single support "
+        "moves the swinging step to where the DCM will be and lands it sooner (default: off; "
+        "docs/balance.md)",
+    )
 
 
 def _add_switch(p: Any, flag: str, text: str) -> None:
@@ -91,7 +98,7 @@ def walking_config_from(args: Any, **fields: Any) -> Any:
     """The WalkingConfig of the controller options (IK choice, feed-forwards, deflection)."""
     from hrpstop.control.walking_config import WalkingConfig
 
-    for name in ("momentum_feedforward", "ramp_feedforward"):
+    for name in ("momentum_feedforward", "ramp_feedforward", "step_adjustment"):
         if getattr(args, name, None) is not None:
             fields[name] = getattr(args, name)
     mode = getattr(args, "deflection", None)

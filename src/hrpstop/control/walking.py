@@ -131,6 +131,16 @@ class WalkingController:
                 stabilizer_gains,  # type: ignore[arg-type]
                 ankle_stiffness=ankle_stiffness(robot, model),
             )
+        self.step_adjustment = None
+        if self.config.step_adjustment and self.stabilizer is not None:
+            from hrpstop.control.step_adjustment import StepAdjustment
+
+            self.step_adjustment = StepAdjustment(
+                robot.sole,
+                self.gains.params.omega,
+                self.stabilizer.gains.cop_margin,
+                self.config.step_adjustment_params,  # type: ignore[arg-type]
+            )
         margin = None if self.stabilizer is None else self.stabilizer.gains.cart_zmp_margin
         self.cart_limit = None if margin is None else CartZmpLimit(robot.sole, margin)
         self._corrections: dict = {}
@@ -350,6 +360,8 @@ class WalkingController:
         )
         if self.deflection is not None and self.config.deflection_mode == "planned":
             self._observe_deflection_loads(meas)
+        if self.step_adjustment is not None:
+            self._adjust_step(meas, out, dc, dc_rate)
         blend = self.stabilizer.gains.state_feedback
         if blend > 0:
             # Pull the cart toward the measured CoM state; prev_state moves with it so
@@ -360,6 +372,32 @@ class WalkingController:
             corr[1] = blend * (self.stabilizer.com_velocity - dc_rate - c.state[1])
             c.state = c.state + corr
             c.prev_state = c.prev_state + corr
+
+    def _adjust_step(
+        self, meas: Measurement, out: TickOutput, dc: np.ndarray, dc_rate: np.ndarray
+    ) -> None:
+        """Move the swinging step when the DCM error is beyond the ankle (step_adjustment).
+
+        The DCM is measured from the estimated CoM and the stabilizer's CoM velocity; its
+        reference is the cart's plus the momentum feed-forward's offset. A move replaces
+        the plan (the preview then sees the new footstep); the cart is not restarted.
+        """
+        assert self.step_adjustment is not None and self.stabilizer is not None
+        t = out.time
+        omega = self.gains.params.omega
+        com = np.asarray(meas.com_in_world[:2], dtype=float)
+        ref = out.pattern.com_in_world + dc
+        ref_vel = out.pattern.com_velocity_in_world + dc_rate
+        new = self.step_adjustment.check(
+            self.plan,
+            t,
+            {s: self._swinging(s, t) for s in self.feet},
+            com + self.stabilizer.com_velocity / omega,
+            ref + ref_vel / omega,
+            out.pattern.zmp_ref_in_world,
+        )
+        if new is not None:
+            self.replace_plan(new)
 
     def _observe_deflection_loads(self, meas: Measurement) -> None:
         """Hand the deflection compensation this tick's loads (``WalkingConfig.deflection``)."""

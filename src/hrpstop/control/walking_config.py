@@ -68,6 +68,12 @@ class WalkingConfig:
     # by measurement: held, its steps saturate the servos of a robot whose torque
     # limits bind (iCub); kairo and TALOS walk alike either way (docs/balance.md).
     ramp_feedforward: bool = True
+    # Push recovery by stepping (control.step_adjustment): in single support, a DCM error
+    # beyond the ankle's reach moves the swinging step (and lands it sooner) to where the
+    # DCM will be, and the cart restarts from the measured CoM state. Off by default: not
+    # yet measured over the stop sweeps (docs/balance.md).
+    step_adjustment: bool = False
+    step_adjustment_params: object | None = None  # StepAdjustmentParams; None: defaults
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)
@@ -80,6 +86,11 @@ class WalkingConfig:
         if not isinstance(self.deflection, bool) and self.deflection not in DEFLECTION_MODES:
             raise ConfigError(
                 f"deflection={self.deflection!r}; valid: False, True, {list(DEFLECTION_MODES)}"
+            )
+        if self.step_adjustment and not self.stabilizer:
+            raise ConfigError(
+                "step_adjustment=True measures the DCM with the stabilizer's CoM velocity and "
+                "its CoP margin; it needs stabilizer=True"
             )
         if self.deflection_mode == "planned" and not self.stabilizer:
             raise ConfigError(

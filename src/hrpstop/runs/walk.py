@@ -89,6 +89,9 @@ def run_plan(
         "stabilizer": controller.stabilizer is not None,
         "ramp_feedforward": controller.config.ramp_feedforward,
         "deflection": controller.config.deflection_mode,
+        "step_adjustments": None
+        if controller.step_adjustment is None
+        else [a.to_dict() for a in controller.step_adjustment.adjustments],
         "disturbance": None if disturbance is None else disturbance.to_dict(),
         "com_height": controller.com_height,
     }
