@@ -136,6 +136,10 @@ def _run(args: argparse.Namespace) -> int:
     result["states"] = args.states
     result["ramp_feedforward"] = spec.controller.ramp_feedforward
     result["deflection"] = spec.controller.deflection_mode
+    adjuster = done.trial.session.controller.step_adjustment
+    result["step_adjustments"] = (
+        None if adjuster is None else [a.to_dict() for a in adjuster.adjustments]
+    )
     marks = {}
     if result.get("command_time") is not None:
         marks[float(result["command_time"])] = "stop command"
