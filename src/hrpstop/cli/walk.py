@@ -19,6 +19,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="lateral distance between the feet [m] (default: the robot's)",
     )
     p.add_argument("--no-stabilizer", action="store_true", help="open loop: no stabilizer")
+    p.add_argument(
+        "--disturbance",
+        default=None,
+        metavar="SPEC",
+        help="disturbance, e.g. 'push=20,push_dir=1.57,push_time=3.84' (a push timed from "
+        "the plan's start; the keys of `hrpstop stop --disturbance`)",
+    )
     add_trial_outputs(p)
     p.add_argument(
         "--plot",
@@ -40,10 +47,20 @@ def _run(args: argparse.Namespace) -> int:
     if args.plot is not None and not str(args.plot).endswith(".png"):
         raise ConfigError(f"--plot={args.plot!r} must end in .png")
 
+    disturbance = None
+    if args.disturbance is not None:
+        from hrpstop.sim.disturbances import parse_disturbance
+
+        disturbance = parse_disturbance(args.disturbance)  # before any simulation
     config = walking_config_from(args, stabilizer=not args.no_stabilizer)
     observers = trial_observers(args)
     summary, trace = run_walk(
-        args.robot, args.steps, config=config, step_width=args.step_width, observers=observers
+        args.robot,
+        args.steps,
+        config=config,
+        step_width=args.step_width,
+        observers=observers,
+        disturbance=disturbance,
     )
     summary["rrd"] = args.rrd
     summary["states"] = args.states

@@ -16,6 +16,7 @@ CoP inside it only while 8 I is below the weight times the CoP's reach (kairo:
 sideways the CoP sits on the sole's edge for the whole push.
 
     python -m hrpstop.runs.push --robot kairo --robot talos --out docs/data/push_recovery
+    MUJOCO_GL=egl python -m hrpstop.runs.push --film docs/figures/push_recovery_kairo.png
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ def push_walk(
     phase: float = 0.3,
     n_steps: int = 6,
     step_adjustment: bool = False,
+    observers: list[Any] | None = None,
 ) -> dict[str, Any]:
     """Walk ``n_steps``, push the waist at ``phase`` of step ``step``'s single support.
 
@@ -56,6 +58,7 @@ def push_walk(
         phase: Where in that swing [1], 0 lift-off, 1 landing.
         n_steps: Full-length steps of the walk.
         step_adjustment: The controller's push recovery by stepping.
+        observers: More observers of the run (e.g. a trace).
 
     Returns the judge's figures, ``fell`` and the step moves (time [s], step, offset [m],
     landing made sooner by [s]).
@@ -82,7 +85,8 @@ def push_walk(
     session = Session(desc, plan, config, disturbance=push)
     judge, fall = BalanceJudge(), FallJudge()
     after = judge.rules.rest_delay + 2 * session.dt
-    Loop(session, [judge, fall]).run(max_ticks=round((plan.end_time + after) / session.dt))
+    ticks = round((plan.end_time + after) / session.dt)
+    Loop(session, [*(observers or []), judge, fall]).run(max_ticks=ticks)
     summary = judge.summary()
     adjuster = session.controller.step_adjustment
     moves = [] if adjuster is None else adjuster.adjustments
@@ -149,16 +153,52 @@ def _table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def film(path: str, robot: str = "kairo", impulse: float = 20.0, direction: float = 90.0) -> None:
+    """Front-view filmstrips of one push without and with the recovery step, one PNG each.
+
+    ``path`` gets ``_off`` and ``_on`` before its suffix; frames from 0.1 s before the
+    push to 1.0 s after it.
+    """
+    import numpy as np
+
+    from hrpstop.robots import loading
+    from hrpstop.robots.registry import get_robot
+    from hrpstop.runs.trace import TraceObserver
+    from hrpstop.viz.filmstrip import render_filmstrip
+
+    model = loading.mujoco_model(get_robot(robot))
+    for adjust, tag in ((False, "off"), (True, "on")):
+        tracer = TraceObserver()
+        row = push_walk(robot, impulse, direction, step_adjustment=adjust, observers=[tracer])
+        times = np.asarray(tracer.trace.time)
+        keep = (times >= row["push_time"] - 0.1) & (times <= row["push_time"] + 1.0)
+        out = Path(path)
+        render_filmstrip(
+            model, np.asarray(tracer.trace.qpos)[keep], times[keep],
+            out.with_name(f"{out.stem}_{tag}{out.suffix}"), n_frames=8,
+            title=f"{robot}: {impulse:g} N s push at {direction:g} deg, recovery step {tag}"
+            f" ({'fell' if row['fell'] else 'no fall'})",
+            azimuth=180.0,
+        )  # fmt: skip
+
+
 def main(argv: list[str] | None = None) -> int:
     """``python -m hrpstop.runs.push``: the grid, as JSON and a Markdown table."""
     from hrpstop.atomic import atomic_write_text
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--robot", action="append", default=None, help="robot (repeatable; kairo)")
-    p.add_argument("--out", required=True, help="folder for push_recovery.{json,md}")
+    p.add_argument("--out", default=None, help="folder for push_recovery.{json,md}")
+    p.add_argument("--film", default=None, metavar="PNG", help="filmstrips of a 20 N s side push")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--quick", action="store_true", help="one impulse per direction")
     args = p.parse_args(argv)
+    if args.film is not None:
+        film(args.film, (args.robot or ["kairo"])[0])
+    if args.out is None:
+        if args.film is None:
+            p.error("give --out DIR (the grid) or --film PNG")
+        return 0
     if args.quick:
         impulses = {"forward": [40.0], "left": [20.0], "right": [20.0]}
     else:

@@ -108,8 +108,12 @@ def run_walk(
     config: WalkingConfig | None = None,
     step_width: float | None = None,
     observers: Sequence[Observer] = (),
+    disturbance: Disturbance | None = None,
 ) -> tuple[dict[str, Any], Trace]:
-    """A straight walk of ``n_steps`` at the robot's suggested gait, standing to standing."""
+    """A straight walk of ``n_steps`` at the robot's suggested gait, standing to standing.
+
+    A ``disturbance``'s push is timed from the plan's start (its clock, after the settle).
+    """
     spec = TrialSpec(
         robot,
         n_steps,
@@ -117,7 +121,9 @@ def run_walk(
         method=None,
         controller=WalkingConfig() if config is None else config,
     )
-    summary, trace = run_plan(spec.robot_description, spec.plan, spec.controller, None, observers)
+    summary, trace = run_plan(
+        spec.robot_description, spec.plan, spec.controller, None, observers, disturbance
+    )
     summary["steps"] = n_steps
     summary["step_length"] = spec.walk.step_length
     return summary, trace

@@ -29,6 +29,7 @@ def render_filmstrip(
     title: str = "",
     size: tuple[int, int] = (360, 300),
     mocap_pos: np.ndarray | None = None,
+    azimuth: float = 110.0,
 ) -> Path:
     """Render ``n_frames`` evenly spaced states of a run into one PNG.
 
@@ -43,6 +44,8 @@ def render_filmstrip(
         size: Width and height of one frame [px].
         mocap_pos: Mocap body positions per tick [m], (T, nmocap, 3) (e.g. an
             obstacle that appears); default: the model's.
+        azimuth: The camera's azimuth [deg] (110: from the robot's left, a little
+            behind; 180: from the front).
     """
     import mujoco
 
@@ -66,7 +69,7 @@ def render_filmstrip(
         ) from error
     data = mujoco.MjData(model)
     cam = mujoco.MjvCamera()
-    cam.distance, cam.elevation, cam.azimuth = 2.6, -12.0, 110.0
+    cam.distance, cam.elevation, cam.azimuth = 2.6, -12.0, float(azimuth)
     images = []
     for t, _ in chosen:
         k = int(np.clip(np.searchsorted(times, t), 0, len(times) - 1))
