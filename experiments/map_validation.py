@@ -117,10 +117,11 @@ def main(argv: list[str] | None = None) -> int:
         text = markdown(summary, head["params"], {}, boundaries=False)
         body = [("##" + ln) if ln.startswith(("# ", "## ")) else ln for ln in text.splitlines()]
         made = f"Made by `{validate_command(head['params'], folder)}`"
-        from hrpstop.control.walking_config import WalkingConfig
+        from hrpstop.control.walking_config import WalkingConfig, config_matches
 
         current = repr(WalkingConfig())
-        if head["params"].get("controller") not in (None, current):
+        stored = head["params"].get("controller")
+        if stored is not None and not config_matches(stored, WalkingConfig()):
             made += (
                 f" **with another controller than the current default** (its: "
                 f"`{head['params']['controller']}`; now: `{current}`): rerun that command "

@@ -201,3 +201,25 @@ def test_replan_right_after_liftoff_still_lifts_the_foot():
     np.testing.assert_allclose(v1, v0, atol=1e-5)
     peak = max(traj.sample(t)[0][2] for t in np.linspace(0.02, 1.2, 200))
     assert 0.03 < peak < 0.06
+
+
+def test_a_stored_config_repr_matches_its_config_across_added_fields():
+    """The report's "made with another controller" check (experiments/map_validation.py):
+    a field added later with its default does not make an older file's controller
+    another one; any field that differs does."""
+    from hrpstop.control.walking_config import WalkingConfig, config_matches
+
+    old = (
+        "WalkingConfig(lift_height=0.04, preview=None, stabilizer=True, stabilizer_gains=None, "
+        "landing=True, touchdown_timing=True, ik_gains=None, com_source='estimate', "
+        "anchor_on_plan=True, deflection=False, early_contact=True, early_contact_phase=0.8, "
+        "momentum_feedforward=True, ramp_feedforward=True)"
+    )  # written before step_adjustment existed
+    assert config_matches(old, WalkingConfig())
+    assert not config_matches(old, WalkingConfig(step_adjustment=True))
+    assert not config_matches(old.replace("ramp_feedforward=True", "ramp_feedforward=False"),
+                              WalkingConfig())  # fmt: skip
+    assert config_matches(
+        repr(WalkingConfig(deflection="planned")), WalkingConfig(deflection="planned")
+    )
+    assert not config_matches("WalkingConfig(no_such_field=1)", WalkingConfig())

@@ -7,6 +7,7 @@ switches the controller's loops; :func:`cart_table_height` is the robot's z_c at
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 
@@ -23,6 +24,7 @@ __all__ = [
     "WalkingConfig",
     "ankle_stiffness",
     "cart_table_height",
+    "config_matches",
     "half_sitting_configuration",
 ]
 
@@ -117,6 +119,55 @@ class WalkingConfig:
         if self.preview is not None:
             return self.preview
         return PreviewParams(com_height=cart_table_height(robot))
+
+
+def config_matches(stored: str, config: WalkingConfig) -> bool:
+    """Whether ``stored``, an older file's ``repr`` of a WalkingConfig, is ``config``.
+
+    Every field the text has must be ``config``'s (by ``repr``); a field the text lacks
+    was added later, with a default that keeps the old behaviour, so ``config`` must
+    have that default. (The study keys use the full ``repr``, which also changes when a
+    field is added: a key may change without the behaviour changing, never the
+    converse.)
+    """
+    fields = {f.name: f for f in dataclasses.fields(WalkingConfig)}
+    have = dict(_repr_fields(stored))
+    if set(have) - set(fields):
+        return False
+    return all(
+        have[name] == repr(getattr(config, name))
+        if name in have
+        else repr(getattr(config, name)) == repr(f.default)
+        for name, f in fields.items()
+    )
+
+
+def _repr_fields(text: str) -> list[tuple[str, str]]:
+    """``name=value`` pairs at the top level of ``WalkingConfig(...)`` text."""
+    inner = text.strip()
+    if not (inner.startswith("WalkingConfig(") and inner.endswith(")")):
+        raise ConfigError(f"not a WalkingConfig repr: {text[:60]!r}")
+    inner = inner[len("WalkingConfig(") : -1]
+    parts, depth, quote, start = [], 0, "", 0
+    for i, ch in enumerate(inner):
+        if quote:
+            quote = "" if ch == quote and inner[i - 1] != "\\" else quote
+        elif ch in "'\"":
+            quote = ch
+        elif ch in "([{":
+            depth += 1
+        elif ch in ")]}":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            parts.append(inner[start:i])
+            start = i + 1
+    parts.append(inner[start:])
+    out = []
+    for part in (p.strip() for p in parts):
+        if part:
+            name, _, value = part.partition("=")
+            out.append((name.strip(), value.strip()))
+    return out
 
 
 @functools.lru_cache(maxsize=16)
