@@ -123,7 +123,7 @@ def test_bad_parameters_are_refused_with_the_valid_values():
 
 def test_a_20_n_s_side_push_is_survived_by_stepping_and_falls_without():
     """kairo, 20 N s to the left at 0.3 of step 3's swing (the left foot swings)."""
-    from hrpstop.runs.push import push_walk
+    from hrpstop.robustness.push import push_walk
 
     stepped = push_walk("kairo", 20.0, 90.0, step_adjustment=True)
     assert not stepped["fell"]

@@ -3,7 +3,7 @@
 One trial (:func:`push_walk`) walks a straight plan, pushes the waist during one
 step's single support, and judges the run with the balance failure rule until
 its rest delay after the plan's end. The grid (:func:`push_grid`, ``python -m
-hrpstop.runs.push``) runs forward and both sideways directions over a range of
+hrpstop.robustness.push``) runs forward and both sideways directions over a range of
 impulses with the controller's push recovery by stepping off and on
 (:mod:`hrpstop.control.step_adjustment`), and writes the rows as JSON and a
 Markdown table.
@@ -15,8 +15,8 @@ CoP inside it only while 8 I is below the weight times the CoP's reach (kairo:
 569 N x 0.158 m forward, 0.069 m sideways): over about 11 N s forward and 5 N s
 sideways the CoP sits on the sole's edge for the whole push.
 
-    python -m hrpstop.runs.push --robot kairo --robot talos --out docs/data/push_recovery
-    MUJOCO_GL=egl python -m hrpstop.runs.push --film docs/figures/push_recovery_kairo.png
+    python -m hrpstop.robustness.push --robot kairo --robot talos --out docs/data/push_recovery
+    MUJOCO_GL=egl python -m hrpstop.robustness.push --film docs/figures/push_recovery_kairo.png
 """
 
 from __future__ import annotations
@@ -183,7 +183,7 @@ def film(path: str, robot: str = "kairo", impulse: float = 20.0, direction: floa
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m hrpstop.runs.push``: the grid, as JSON and a Markdown table."""
+    """``python -m hrpstop.robustness.push``: the grid, as JSON and a Markdown table."""
     from hrpstop.atomic import atomic_write_text
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
