@@ -93,7 +93,8 @@ def main(argv: list[str] | None = None) -> int:
         quick=args.quick,
         figures=[f"figures/{png.name}"],
         comparisons=comparisons,
-        numbers=summary | {"time_to_peak_error": peak_s, "time_to_peak_error_r_1e-2": peak_slow_s},
+        numbers=summary
+        | {"time_to_peak_error": peak_s, "time_to_peak_error_r_1e-2": peak_slow_s},
         seconds=time.perf_counter() - t0,
     )
     print(f"wrote {write_result(result, args.out)}")
@@ -112,11 +113,8 @@ def _time_to_peak_error(command_time: float, s1: float, r: float | None = None) 
     dt = gains.params.dt
     plan = straight_walk(WalkParams(n_steps=4))
     phase = plan.phase_at(command_time)
-    stopped = plan.with_stop(
-        phase.step_index,
-        s1,
-        plan.steps[phase.step_index].landing_time - plan.steps[phase.step_index].liftoff_time,
-    )
+    stopped = plan.with_stop(phase.step_index, s1, plan.steps[phase.step_index].landing_time
+                             - plan.steps[phase.step_index].liftoff_time)
     gen = PatternGenerator(gains, plan.zmp_reference())
     gen.run(round(command_time / dt))
     gen.replace_reference(stopped.zmp_reference())

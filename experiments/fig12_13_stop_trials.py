@@ -114,19 +114,9 @@ def main(argv: list[str] | None = None) -> int:
         )
     )
     keys = (
-        "s1",
-        "ts1",
-        "rule",
-        "fell",
-        "fall_reason",
-        "min_support_margin",
-        "max_zmp_error",
-        "com_travel_after_command",
-        "time_to_rest",
-        "steps_after_command",
-        "landing_soon",
-        "command_time",
-        "decision",
+        "s1", "ts1", "rule", "fell", "fall_reason", "min_support_margin", "max_zmp_error",
+        "com_travel_after_command", "time_to_rest", "steps_after_command", "landing_soon",
+        "command_time", "decision",
     )
     result = ExperimentResult(
         name=NAME,

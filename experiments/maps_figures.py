@@ -45,7 +45,9 @@ def fig9_threshold(cmap, tc: float) -> tuple[float | None, float | None]:
     i = cmap.tc_index(tc)
     grid = cmap.ts1_grid(i)
     rows = np.flatnonzero(cmap.y_mask[i])
-    short = np.array([shortest_on_grid(cmap.x_lo[i, j], cmap.x_hi[i, j], cmap.s1) for j in rows])
+    short = np.array(
+        [shortest_on_grid(cmap.x_lo[i, j], cmap.x_hi[i, j], cmap.s1) for j in rows]
+    )
     if rows.size == 0 or np.all(np.isnan(short)):
         return None, None
     best = float(np.nanmin(short))
@@ -126,9 +128,7 @@ def main(argv: list[str] | None = None) -> int:
             "Fig. 10 (t_c = 0.4 s): the minimum step is at min(T_s1)",
             "",
             True,
-            d10.rule == "min_ts1"
-            and d10.s1 is not None
-            and best10 is not None
+            d10.rule == "min_ts1" and d10.s1 is not None and best10 is not None
             and abs(d10.s1 - best10) < 1e-9,
         ),
         Comparison(

@@ -210,7 +210,9 @@ def to_markdown(result: dict) -> str:
         "|---|---|---|---|" + "---|" * (len(keys) + 2),
     ]
     for r in result["variants"]:
-        cells = [_fmt(r["ours"][k]) + (" ✓" if r["matches"][k] else "") for k in keys]
+        cells = [
+            _fmt(r["ours"][k]) + (" ✓" if r["matches"][k] else "") for k in keys
+        ]
         lines.append(
             f"| {r['z_c']} | {r['step_width']} | {r['ending']} | {r['walked_before']} | "
             + " | ".join(cells)

@@ -76,10 +76,8 @@ def plot(path: Path, paper: dict, default: dict, best: dict, best_label: str) ->
 
     from hrpstop.atomic import atomic_path
 
-    groups = (
-        ("s", [k for k in QUANTITY if QUANTITY[k][1] == "s"]),
-        ("m", [k for k in QUANTITY if QUANTITY[k][1] == "m"]),
-    )
+    groups = (("s", [k for k in QUANTITY if QUANTITY[k][1] == "s"]),
+              ("m", [k for k in QUANTITY if QUANTITY[k][1] == "m"]))
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), gridspec_kw={"width_ratios": [2, 4]})
     for ax, (unit, keys) in zip(axes, groups, strict=True):
         x = np.arange(len(keys))
@@ -123,7 +121,8 @@ def main(argv: list[str] | None = None) -> int:
     default = next(r for r in rows if all(r[k] == v for k, v in DEFAULT.items()))
     best = max(rows, key=lambda r: r["n_match"])  # the first of the best on a tie
     label = (
-        f"z_c {best['z_c']}, width {best['step_width']}, {best['ending']}, {best['walked_before']}"
+        f"z_c {best['z_c']}, width {best['step_width']}, {best['ending']}, "
+        f"{best['walked_before']}"
     )
     s1_floor = GridSpec().s1_min
     comparisons = [

@@ -59,108 +59,43 @@ def main(argv: list[str] | None = None) -> int:
     png = figures_dir(args.out) / f"{NAME}.png"
     plot_stop_trials(
         [new, old, prev],
-        [
-            f"map3d: s1 {a['s1']:.3f} m, T_s1 {a['ts1']:.3f} s",
-            f"constant-timing: s1 {b['s1']:.3f} m, T_s1 {b['ts1']:.3f} s",
-            f"map2d (Fig. 4, V_L {c['decision']['vl']:.2f} m): s1 {c['s1']:.3f} m, "
-            f"T_s1 {c['ts1']:.3f} s",
-        ],
+        [f"map3d: s1 {a['s1']:.3f} m, T_s1 {a['ts1']:.3f} s",
+         f"constant-timing: s1 {b['s1']:.3f} m, T_s1 {b['ts1']:.3f} s",
+         f"map2d (Fig. 4, V_L {c['decision']['vl']:.2f} m): s1 {c['s1']:.3f} m, "
+         f"T_s1 {c['ts1']:.3f} s"],
         png,
         f"Sec. IV — stop at t_c = {TC} s of the 3rd step in MuJoCo ({a['robot']}): "
         "proposed (map3d) vs constant timing and the previous method (map2d)",
     )
     shorter = None if a["s1"] is None or b["s1"] is None else a["s1"] < b["s1"]
     comparisons = [
-        Comparison(
-            "t_f", "t_f of the map used", "s", 0.28, a["decision"].get("t_f"), 0.02, note, "MuJoCo"
-        ),
-        Comparison(
-            "rule",
-            "t_c > t_f, so T_s1 = min(T_s1)",
-            "",
-            True,
-            a["rule"] == "min_ts1",
-            source="MuJoCo",
-        ),
+        Comparison("t_f", "t_f of the map used", "s", 0.28, a["decision"].get("t_f"), 0.02,
+                   note, "MuJoCo"),
+        Comparison("rule", "t_c > t_f, so T_s1 = min(T_s1)", "", True, a["rule"] == "min_ts1",
+                   source="MuJoCo"),
         Comparison("ts1", "T_s1 chosen (map3d)", "s", 0.69, a["ts1"], 0.01, note, "MuJoCo"),
         Comparison("s1", "s1 chosen (map3d)", "m", 0.082, a["s1"], 0.005, note, "MuJoCo"),
-        Comparison(
-            "s1_const",
-            "s1 with the landing time kept (constant-timing, map3d's V_L)",
-            "m",
-            0.12,
-            b["s1"],
-            0.005,
-            note,
-            "MuJoCo",
-        ),
-        Comparison(
-            "shorter",
-            "the proposed method stops shorter than constant timing",
-            "",
-            True,
-            shorter,
-            source="MuJoCo",
-        ),
-        Comparison(
-            "s1_map2d",
-            f"s1 with the previous method (map2d: Fig. 4, V_L {c['decision']['vl']:.2f} m)",
-            "m",
-            None,
-            c["s1"],
-            source="MuJoCo",
-        ),
+        Comparison("s1_const", "s1 with the landing time kept (constant-timing, map3d's V_L)",
+                   "m", 0.12, b["s1"], 0.005, note, "MuJoCo"),
+        Comparison("shorter", "the proposed method stops shorter than constant timing", "",
+                   True, shorter, source="MuJoCo"),
+        Comparison("s1_map2d", "s1 with the previous method (map2d: Fig. 4, V_L "
+                   f"{c['decision']['vl']:.2f} m)", "m", None, c["s1"], source="MuJoCo"),
         Comparison("fell_map3d", "falls (map3d)", "", False, a["fell"], source="MuJoCo"),
-        Comparison(
-            "fell_constant_timing", "falls (constant-timing)", "", False, b["fell"], source="MuJoCo"
-        ),
-        Comparison(
-            "fell_map2d",
-            "falls (map2d)",
-            "",
-            False,
-            c["fell"],
-            source="MuJoCo",
-            note="the paper shows the previous method's run (Fig. 14(a)) standing",
-        ),
-        Comparison(
-            "margin_map3d",
-            "least measured-ZMP margin (map3d)",
-            "mm",
-            None,
-            a["min_support_margin"] * 1000,
-            source="MuJoCo",
-        ),
-        Comparison(
-            "margin_constant_timing",
-            "least measured-ZMP margin (constant-timing)",
-            "mm",
-            None,
-            b["min_support_margin"] * 1000,
-            source="MuJoCo",
-        ),
-        Comparison(
-            "margin_map2d",
-            "least measured-ZMP margin (map2d)",
-            "mm",
-            None,
-            c["min_support_margin"] * 1000,
-            source="MuJoCo",
-        ),
+        Comparison("fell_constant_timing", "falls (constant-timing)", "", False, b["fell"],
+                   source="MuJoCo"),
+        Comparison("fell_map2d", "falls (map2d)", "", False, c["fell"], source="MuJoCo",
+                   note="the paper shows the previous method's run (Fig. 14(a)) standing"),
+        Comparison("margin_map3d", "least measured-ZMP margin (map3d)", "mm", None,
+                   a["min_support_margin"] * 1000, source="MuJoCo"),
+        Comparison("margin_constant_timing", "least measured-ZMP margin (constant-timing)",
+                   "mm", None, b["min_support_margin"] * 1000, source="MuJoCo"),
+        Comparison("margin_map2d", "least measured-ZMP margin (map2d)", "mm", None,
+                   c["min_support_margin"] * 1000, source="MuJoCo"),
     ]
     keys = (
-        "s1",
-        "ts1",
-        "rule",
-        "fell",
-        "fall_reason",
-        "min_support_margin",
-        "max_zmp_error",
-        "com_travel_after_command",
-        "time_to_rest",
-        "landing_soon",
-        "command_time",
-        "decision",
+        "s1", "ts1", "rule", "fell", "fall_reason", "min_support_margin", "max_zmp_error",
+        "com_travel_after_command", "time_to_rest", "landing_soon", "command_time", "decision",
     )
     result = ExperimentResult(
         name=NAME,

@@ -35,9 +35,11 @@ def _check(adj, plan, t, error_fwd_left, zmp=None):
     support = plan.support_pose(3)
     zmp = np.array([support.x, support.y]) if zmp is None else zmp
     ref = np.array([0.6, -0.05])
+    still = np.zeros(2)  # [m/s]: the DCM is the CoM
     return adj.check(
-        plan, t, {"left": True, "right": False}, ref + np.asarray(error_fwd_left), ref, zmp
-    )
+        plan, t, {"left": True, "right": False}, ref + np.asarray(error_fwd_left), still,
+        ref, still, zmp,
+    )  # fmt: skip
 
 
 def test_recovery_offset_is_zero_inside_the_reach_and_grows_beyond_it():

@@ -178,6 +178,41 @@ class TouchdownTiming:
         # re-timed swing: (re-plan time, new landing, gap [m]).
         self._swing: dict[str, tuple[float, float] | None] = {"left": None, "right": None}
         self._blend: dict[str, tuple[float, float, float] | None] = {"left": None, "right": None}
+        # The swing (t0, t1) whose lift-off and touchdown were last learned from, per foot.
+        self._liftoff_seen: dict[str, tuple[float, float] | None] = {"left": None, "right": None}
+        self._touchdown_seen: dict[str, tuple[float, float] | None] = {"left": None, "right": None}
+
+    def observe(
+        self, t: float, events: dict[str, str | None], feet: dict, swing_z: dict[str, float]
+    ) -> None:
+        """Learn from this tick's F/T contact events (:meth:`liftoff`, :meth:`touchdown`).
+
+        Args:
+            t: The tick's time [s].
+            events: Per foot, ``"liftoff"``, ``"touchdown"`` or None (contact hysteresis).
+            feet: The feet's trajectories (:class:`hrpstop.control.swing.FootTrajectory`).
+            swing_z: Each foot target's height this tick, before the lean compensation [m].
+        """
+        for side, event in events.items():
+            swing = feet[side].last_swing(t)
+            if event == "liftoff" and swing is not None and self._liftoff_seen[side] != swing:
+                t0, t1 = swing
+                if t0 <= t < t0 + 0.5 * (t1 - t0):
+                    self._liftoff_seen[side] = swing
+                    lift_z = feet[side].sample(t0 - 1e-9)[0][2]
+                    self.liftoff(swing_z[side] - lift_z)
+                continue
+            if event != "touchdown" or swing is None or self._touchdown_seen[side] == swing:
+                continue
+            t0, t1 = swing
+            if t < t0 + 0.1 * (t1 - t0):
+                continue  # chatter at lift-off
+            land_z = feet[side].sample(t1 + 1e-9)[0][2]
+            height = swing_z[side] - land_z
+            if height > 2.0 * self.params.max_offset:
+                continue  # a force spike of the foot's own inertia, far above the floor
+            self._touchdown_seen[side] = swing
+            self.touchdown(t, t1, height)
 
     def delta_z(
         self, side: str, t: float, t0: float | None, t1: float | None, in_contact: bool

@@ -164,8 +164,10 @@ class StepAdjustment:
         plan: FootstepPlan,
         t: float,
         swinging: dict[str, bool],
-        dcm_in_world: np.ndarray,
-        dcm_ref_in_world: np.ndarray,
+        com_in_world: np.ndarray,
+        com_velocity_in_world: np.ndarray,
+        com_ref_in_world: np.ndarray,
+        com_velocity_ref_in_world: np.ndarray,
         zmp_ref_in_world: np.ndarray,
     ) -> FootstepPlan | None:
         """The plan with the swinging step moved, or None when the ankle can absorb the error.
@@ -174,8 +176,10 @@ class StepAdjustment:
             plan: The plan being followed.
             t: Now [s] (plan clock).
             swinging: Which feet are in the air for the stabilizer (an early touchdown is not).
-            dcm_in_world: Measured DCM (x, y) [m].
-            dcm_ref_in_world: Reference DCM (x, y) [m].
+            com_in_world: Measured (estimated) CoM (x, y) [m].
+            com_velocity_in_world: Its velocity (x, y) [m/s].
+            com_ref_in_world: Reference CoM (x, y) [m].
+            com_velocity_ref_in_world: Its velocity (x, y) [m/s].
             zmp_ref_in_world: Reference ZMP (x, y) [m].
         """
         p = self.params
@@ -197,7 +201,10 @@ class StepAdjustment:
             return None
         support = plan.support_pose(index)
         c, s_ = math.cos(support.yaw), math.sin(support.yaw)
-        ex, ey = (float(v) for v in np.asarray(dcm_in_world) - np.asarray(dcm_ref_in_world))
+        w = self.omega
+        dcm = np.asarray(com_in_world[:2]) + np.asarray(com_velocity_in_world[:2]) / w
+        dcm_ref = np.asarray(com_ref_in_world[:2]) + np.asarray(com_velocity_ref_in_world[:2]) / w
+        ex, ey = (float(v) for v in dcm - dcm_ref)
         e_fwd, e_left = c * ex + s_ * ey, -s_ * ex + c * ey
         rx, ry = float(zmp_ref_in_world[0]) - support.x, float(zmp_ref_in_world[1]) - support.y
         p_fwd, p_left = c * rx + s_ * ry, -s_ * rx + c * ry

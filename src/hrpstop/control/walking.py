@@ -149,8 +149,6 @@ class WalkingController:
         weight = robot.mass * 9.81
         self.contact = ContactHysteresis(0.10 * weight, 0.03 * weight)  # from the F/T forces
         self.contact.state[:] = True
-        self._touchdown_seen = {"left": None, "right": None}
-        self._liftoff_seen = {"left": None, "right": None}
         self._swing_z = {"left": 0.0, "right": 0.0}
         self.estimator = KinematicInertialEstimator(
             robot, model, self.initial_q, self.dt, data=self.ik.data
@@ -320,27 +318,8 @@ class WalkingController:
             meas = meas.with_com(est)
         events = self.contact.update(meas.normal_force)
         if self.touchdown is not None and self._last_out is not None:
-            t = self._last_out.time
-            for side, event in zip(SIDES, events, strict=True):
-                swing = self.feet[side].last_swing(t)
-                if event == "liftoff" and swing is not None and self._liftoff_seen[side] != swing:
-                    t0, t1 = swing
-                    if t0 <= t < t0 + 0.5 * (t1 - t0):
-                        self._liftoff_seen[side] = swing
-                        lift_z = self.feet[side].sample(t0 - 1e-9)[0][2]
-                        self.touchdown.liftoff(self._swing_z[side] - lift_z)
-                    continue
-                if event != "touchdown" or swing is None or self._touchdown_seen[side] == swing:
-                    continue
-                t0, t1 = swing
-                if t < t0 + 0.1 * (t1 - t0):
-                    continue  # chatter at lift-off
-                land_z = self.feet[side].sample(t1 + 1e-9)[0][2]
-                height = self._swing_z[side] - land_z
-                if height > 2.0 * self.touchdown.params.max_offset:
-                    continue  # a force spike of the foot's own inertia, far above the floor
-                self._touchdown_seen[side] = swing
-                self.touchdown.touchdown(t, t1, height)
+            self.touchdown.observe(self._last_out.time, dict(zip(SIDES, events, strict=True)),
+                                   self.feet, self._swing_z)  # fmt: skip
         if self.landing is not None and meas.base_orientation_in_world is not None:
             self.landing.observe(base_roll_pitch(meas.base_orientation_in_world))
         if self.deflection is not None and self.config.deflection_mode == "measured":
@@ -350,18 +329,28 @@ class WalkingController:
         out = self._last_out
         t = out.time
         dc, dc_rate = self._com_offset  # the CoM asked of the IK is the cart's plus this
+        com_ref = out.pattern.com_in_world + dc
+        com_vel_ref = out.pattern.com_velocity_in_world + dc_rate
+        swinging = {s: self._swinging(s, t) for s in self.feet}
         self._corrections = self.stabilizer.update(
             meas,
             out.pattern.zmp_ref_in_world,
-            out.pattern.com_in_world + dc,
-            out.pattern.com_velocity_in_world + dc_rate,
+            com_ref,
+            com_vel_ref,
             {s: out.feet[s].pose_xyz_yaw[[0, 1, 3]] for s in self.feet},  # sampled this tick
-            {s: self._swinging(s, t) for s in self.feet},
+            swinging,
         )
         if self.deflection is not None and self.config.deflection_mode == "planned":
             self._observe_deflection_loads(meas)
         if self.step_adjustment is not None:
-            self._adjust_step(meas, out, dc, dc_rate)
+            # Push recovery: a DCM error beyond the ankle's reach moves the swinging step;
+            # the preview then sees the new footstep (the cart is not restarted).
+            new = self.step_adjustment.check(
+                self.plan, t, swinging, meas.com_in_world[:2], self.stabilizer.com_velocity,
+                com_ref, com_vel_ref, out.pattern.zmp_ref_in_world,
+            )  # fmt: skip
+            if new is not None:
+                self.replace_plan(new)
         blend = self.stabilizer.gains.state_feedback
         if blend > 0:
             # Pull the cart toward the measured CoM state; prev_state moves with it so
@@ -372,32 +361,6 @@ class WalkingController:
             corr[1] = blend * (self.stabilizer.com_velocity - dc_rate - c.state[1])
             c.state = c.state + corr
             c.prev_state = c.prev_state + corr
-
-    def _adjust_step(
-        self, meas: Measurement, out: TickOutput, dc: np.ndarray, dc_rate: np.ndarray
-    ) -> None:
-        """Move the swinging step when the DCM error is beyond the ankle (step_adjustment).
-
-        The DCM is measured from the estimated CoM and the stabilizer's CoM velocity; its
-        reference is the cart's plus the momentum feed-forward's offset. A move replaces
-        the plan (the preview then sees the new footstep); the cart is not restarted.
-        """
-        assert self.step_adjustment is not None and self.stabilizer is not None
-        t = out.time
-        omega = self.gains.params.omega
-        com = np.asarray(meas.com_in_world[:2], dtype=float)
-        ref = out.pattern.com_in_world + dc
-        ref_vel = out.pattern.com_velocity_in_world + dc_rate
-        new = self.step_adjustment.check(
-            self.plan,
-            t,
-            {s: self._swinging(s, t) for s in self.feet},
-            com + self.stabilizer.com_velocity / omega,
-            ref + ref_vel / omega,
-            out.pattern.zmp_ref_in_world,
-        )
-        if new is not None:
-            self.replace_plan(new)
 
     def _observe_deflection_loads(self, meas: Measurement) -> None:
         """Hand the deflection compensation this tick's loads (``WalkingConfig.deflection``)."""

@@ -72,8 +72,8 @@ class WalkingConfig:
     ramp_feedforward: bool = True
     # Push recovery by stepping (control.step_adjustment): in single support, a DCM error
     # beyond the ankle's reach moves the swinging step (and lands it sooner) to where the
-    # DCM will be, and the cart restarts from the measured CoM state. Off by default: not
-    # yet measured over the stop sweeps (docs/balance.md).
+    # DCM will be, then the robot stops. Off by default: measured on the walks, two stop
+    # sweeps and the Monte Carlo, not yet on every sweep (docs/balance.md).
     step_adjustment: bool = False
     step_adjustment_params: object | None = None  # StepAdjustmentParams; None: defaults
 
