@@ -14,11 +14,15 @@ GRAVITY = 9.81  # [m] / [s]²
 PAPER_STEP_LENGTH = 0.2  # [m]
 PAPER_SINGLE_SUPPORT = 0.8  # [s]
 PAPER_DOUBLE_SUPPORT = 0.1  # [s]
+# The re-planned swing joins its new cubic and "stops after 0.1 s" (Sec. III-A): a stop
+# whose landing comes sooner than this after the command keeps the original step.
+PAPER_REPLAN_TIME = 0.1  # [s]
 
 __all__ = [
     "CONTROL_DT",
     "GRAVITY",
     "PAPER_DOUBLE_SUPPORT",
+    "PAPER_REPLAN_TIME",
     "PAPER_SINGLE_SUPPORT",
     "PAPER_STEP_LENGTH",
 ]

@@ -6,11 +6,15 @@ A stop command can arrive at any tick of the walk:
   picks (s1, T_s1); the step is modified (:meth:`FootstepPlan.with_stop`) and the
   plan installed (:meth:`WalkingController.replace_plan`: new ZMP reference in the
   preview window, cubic re-plan of the swing foot).
-* **Landing soon**: if the swing foot cannot reach the new landing in time within
-  the joint velocity limits (:meth:`WalkingController.replan_speed_ratio` > 1, or
-  fewer than :data:`MIN_LEAD` seconds left), the original step length and landing
-  time are kept (paper Sec. III-A: "the next step length is limited to the original
-  step length") and the robot stops after it; the outcome says so.
+* **Landing soon**: if the new landing comes less than the re-plan time
+  (:data:`hrpstop.constants.PAPER_REPLAN_TIME`, 0.1 s: the paper's re-planned swing
+  "stops after 0.1 s") after the command, or the swing foot cannot reach it within
+  the joint velocity limits (:meth:`WalkingController.replan_speed_ratio` > 1), the
+  original step length and landing time are kept (paper Sec. III-A: "the next step
+  length is limited to the original step length") and the robot stops after it; the
+  outcome says so. The re-plan time is the paper's, and measured it is also where a
+  re-plan starts to hurt: in kairo's and TALOS's stop sweeps a swing re-targeted
+  25-55 ms before its landing put the ZMP on the sole edge (docs/balance.md).
 * **Double support** (or the start transfer, before the first lift-off): stop in
   place, no new step; the ZMP reference moves from where it is, along its path,
   to the midpoint of the feet at the nominal ZMP speed.
@@ -28,13 +32,15 @@ from typing import Any, Literal
 
 import numpy as np
 
+from hrpstop.constants import PAPER_REPLAN_TIME
+from hrpstop.errors import ConfigError
 from hrpstop.pattern.gait import FootPose, FootstepPlan
 from hrpstop.pattern.reference import ZmpReference
 from hrpstop.stopping.methods import StepChoice, StopMethod, original_step
 
 __all__ = ["MIN_LEAD", "StopController", "StopOutcome"]
 
-MIN_LEAD = 0.01  # [s] a swing re-plan landing sooner than this (2 ticks) is not attempted
+MIN_LEAD = 0.01  # [s] below this (2 ticks) the re-plan's joint speed is not even computed
 SPEED_LIMIT = 1.0  # [1] joint-rate / velocity-limit ratio a re-plan may need at most
 
 State = Literal["walking", "stopping"]
@@ -101,12 +107,26 @@ class StopController:
         controller: The :class:`hrpstop.control.walking.WalkingController` to stop.
         method: The stop method (from :func:`hrpstop.stopping.methods.get_method`).
         speed_limit: Largest joint-speed ratio a swing re-plan may need [1].
+        replan_time: A changed step must land at least this long after the command [s]
+            (default the paper's 0.1 s; :data:`MIN_LEAD` gives the rule of joint speed
+            alone, for comparison).
     """
 
-    def __init__(self, controller: Any, method: StopMethod, speed_limit: float = SPEED_LIMIT):
+    def __init__(
+        self,
+        controller: Any,
+        method: StopMethod,
+        speed_limit: float = SPEED_LIMIT,
+        replan_time: float = PAPER_REPLAN_TIME,
+    ):
+        if not (math.isfinite(replan_time) and replan_time >= MIN_LEAD):
+            raise ConfigError(
+                f"replan_time={replan_time!r} s; valid: a time >= {MIN_LEAD} s (two ticks)"
+            )
         self.controller = controller
         self.method = method
         self.speed_limit = speed_limit
+        self.replan_time = replan_time
         self.state: State = "walking"
         self.outcome: StopOutcome | None = None
 
@@ -168,7 +188,8 @@ class StopController:
         lead = plan.steps[i].liftoff_time + ts1 - t
         ratio = math.inf if lead < MIN_LEAD - 1e-9 else c.replan_speed_ratio(new)
         soon = False
-        if ratio > self.speed_limit and (s1, ts1) != (s0, ts0):
+        too_late = lead < self.replan_time - 1e-9 or ratio > self.speed_limit
+        if too_late and (s1, ts1) != (s0, ts0):
             soon = True
             s1, ts1, rule = s0, ts0, "landing_soon"
             new = self._with_stop(plan, i, s1, ts1)

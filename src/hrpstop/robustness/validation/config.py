@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from hrpstop.constants import PAPER_REPLAN_TIME
 from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.errors import ConfigError
 from hrpstop.runs.spec import TrialSpec
@@ -23,7 +24,8 @@ FULL_OFFSETS = tuple(round(0.01 * k, 3) for k in range(-4, 5))  # [m] -40 .. +40
 QUICK_TC = 5  # command times of --quick
 QUICK_TS1 = 2  # landing times per command time of --quick
 QUICK_OFFSETS = (-0.04, -0.02, 0.0, 0.02, 0.04)  # [m]
-MIN_LEAD = 0.1  # [s] earliest landing after the command a cell asks for (map3d's rule)
+MIN_LEAD = PAPER_REPLAN_TIME  # [s] earliest landing after the command a cell asks for (a
+# sooner one would be the stop controller's landing-soon rule, not the cell's step)
 
 
 @dataclass(frozen=True)

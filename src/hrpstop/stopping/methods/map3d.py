@@ -15,12 +15,15 @@ from typing import Any
 
 import numpy as np
 
+from hrpstop.constants import PAPER_REPLAN_TIME
 from hrpstop.errors import ConfigError
 from hrpstop.maps.config import MapConfig, gait_map_config
 from hrpstop.stopping.methods import MethodContext, StepChoice, StopMethod, register_method
 
-MIN_LEAD = 0.1  # [s] earliest landing after the command a decision may ask for (the
-# paper's re-planned swing "stops after 0.1 s", Sec. III-A)
+# [s] earliest landing after the command a decision may ask for (the paper's re-planned
+# swing "stops after 0.1 s", Sec. III-A); the stop controller keeps the original step
+# of a landing sooner than this.
+MIN_LEAD = PAPER_REPLAN_TIME
 
 
 def decide_reachable(
