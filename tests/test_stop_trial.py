@@ -1,5 +1,7 @@
 """Emergent stops in MuJoCo: no fall, and shorter than finishing the step where allowed."""
 
+import functools
+
 import pytest
 from conftest import stop_row
 
@@ -94,6 +96,37 @@ def test_landing_soon_keeps_the_original_step():
     assert out["speed_ratio"] > 1.0
     assert out["method_s1"] is not None and out["method_s1"] < 0.2  # what it would have taken
     assert not out["fell"], out["fall_reason"]
+
+
+def test_a_landing_within_the_replan_time_keeps_the_original_step(monkeypatch):
+    # 30 ms before the planned landing: the joints could re-target the swing (speed ratio
+    # below 1), but that is inside the paper's 0.1 s re-plan time.
+    out = stop_row(0.77, step=3, method="map3d", n_steps=6)
+    assert out["landing_soon"] and out["rule"] == "landing_soon"
+    assert out["speed_ratio"] < 1.0
+    assert out["s1"] == pytest.approx(0.2) and out["ts1"] == pytest.approx(0.8)
+    assert not out["failed"], out["failure_reason"]
+    assert out["min_support_margin"] > 0.02
+    # Negative control: with the joint-speed rule alone the swing is re-targeted 30 ms
+    # before it lands, and the measured ZMP reaches the sole's edge.
+    import hrpstop.runs.trial as trial_module
+    from hrpstop.stopping.controller import MIN_LEAD, StopController
+
+    speed_only = functools.partial(StopController, replan_time=MIN_LEAD)
+    monkeypatch.setattr(trial_module, "StopController", speed_only)
+    old = stop_row(0.77, step=3, method="map3d", n_steps=6)
+    assert old["rule"] == "shortest_reachable" and old["s1"] < 0.19
+    assert old["min_support_margin"] < 0.005
+
+
+def test_the_replan_time_is_checked():
+    from hrpstop.runs.spec import TrialSpec
+    from hrpstop.runs.trial import build_trial
+    from hrpstop.stopping.controller import StopController
+
+    trial = build_trial(TrialSpec(robot="kairo", n_steps=4, method="finish-step"))
+    with pytest.raises(ConfigError, match=r"replan_time=0.001 s; valid: a time >= 0.01 s"):
+        StopController(trial.session.controller, trial.method, replan_time=0.001)
 
 
 def test_bad_command_time_is_a_clear_error():
