@@ -11,9 +11,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from hrpstop.constants import PAPER_REPLAN_TIME
 from hrpstop.errors import ConfigError, HrpstopError
 from hrpstop.robustness.spec import DisturbanceSpec
 from hrpstop.sim.disturbances import Disturbance
+from hrpstop.stopping.controller import SPEED_LIMIT
 
 if TYPE_CHECKING:
     from hrpstop.runs.spec import TrialSpec
@@ -137,6 +139,8 @@ class MonteCarloConfig:
             # defaults, e.g. the servos' feed-forward ramp) is another study, not a
             # resumption.
             "controller": repr(trial_spec(self).controller),
+            # The stop controller's landing-soon rule (hrpstop.stopping.controller).
+            "stop_rule": {"replan_time": PAPER_REPLAN_TIME, "speed_limit": SPEED_LIMIT},
         }
 
     def key(self) -> str:
