@@ -15,7 +15,7 @@ def test_capture_point_stop_does_not_fall_and_beats_finish_step(tc):
     cp = stop_row(tc, step=3, method="capture-point", n_steps=6)
     naive = stop_row(tc, step=3, method="finish-step", n_steps=6)
     assert not cp["fell"], cp["fall_reason"]
-    assert cp["ts1"] > tc  # lands after the command
+    assert cp["ts1"] >= tc + 0.1 - 1e-9  # lands at least the re-plan time after the command
     # It steps onto the capture point (clipped to the maps' step-length grid), at the earliest
     # landing the swing leg can reach within its joint-speed limits.
     assert cp["rule"] == "capture_point"

@@ -8,7 +8,9 @@ the support foot holds the ZMP at :math:`p`, it runs away as
 :math:`\xi(T) = p + (\xi_0 - p)\, e^{\omega (T - t_c)}`. Landing the swing foot on
 :math:`\xi(T)` makes the robot 0-step capturable from then on (N = 1 from the
 command). The earliest landing time is best (the capture point only grows), so
-T_s1 is the first time on the 5 ms grid, from ``t_c + min_swing``, whose step
+T_s1 is the first time on the 5 ms grid, from the paper's re-plan time after the
+command (:data:`hrpstop.constants.PAPER_REPLAN_TIME`, 0.1 s: the stop controller
+keeps the original step of a sooner landing), whose step
 (clipped to the step-length limits) the swing leg can reach within its joint
 velocity limits (:meth:`hrpstop.control.walking.WalkingController.replan_speed_ratio`).
 The step width stays fixed, like the other methods; the lateral capture error at
@@ -22,10 +24,11 @@ from typing import Any
 
 import numpy as np
 
+from hrpstop.constants import PAPER_REPLAN_TIME
 from hrpstop.maps.config import GridSpec
 from hrpstop.stopping.methods import StepChoice, StopMethod, original_step, register_method
 
-MIN_SWING = 0.05  # [s] shortest time from the command to a landing
+MIN_SWING = PAPER_REPLAN_TIME  # [s] shortest time from the command to a landing
 
 
 @register_method("capture-point")
