@@ -94,6 +94,7 @@ def test_landing_soon_keeps_the_original_step():
     assert out["landing_soon"] and out["rule"] == "landing_soon"
     assert out["s1"] == pytest.approx(0.2) and out["ts1"] == pytest.approx(0.8)
     assert out["speed_ratio"] > 1.0
+    assert out["decision"]["landing_soon"]["why"] == ["re-plan time", "joint speed"]
     assert out["method_s1"] is not None and out["method_s1"] < 0.2  # what it would have taken
     assert not out["fell"], out["fall_reason"]
 
@@ -104,6 +105,8 @@ def test_a_landing_within_the_replan_time_keeps_the_original_step(monkeypatch):
     out = stop_row(0.77, step=3, method="map3d", n_steps=6)
     assert out["landing_soon"] and out["rule"] == "landing_soon"
     assert out["speed_ratio"] < 1.0
+    assert out["decision"]["landing_soon"]["why"] == ["re-plan time"]
+    assert out["decision"]["landing_soon"]["lead"] == pytest.approx(0.03)
     assert out["s1"] == pytest.approx(0.2) and out["ts1"] == pytest.approx(0.8)
     assert not out["failed"], out["failure_reason"]
     assert out["min_support_margin"] > 0.02

@@ -188,9 +188,26 @@ class StopController:
         lead = plan.steps[i].liftoff_time + ts1 - t
         ratio = math.inf if lead < MIN_LEAD - 1e-9 else c.replan_speed_ratio(new)
         soon = False
-        too_late = lead < self.replan_time - 1e-9 or ratio > self.speed_limit
-        if too_late and (s1, ts1) != (s0, ts0):
+        details = dict(choice.details)
+        why = [
+            reason
+            for reason, hit in (
+                ("re-plan time", lead < self.replan_time - 1e-9),
+                ("joint speed", ratio > self.speed_limit),
+            )
+            if hit
+        ]
+        if why and (s1, ts1) != (s0, ts0):
             soon = True
+            details["landing_soon"] = {
+                "why": why,
+                "lead": lead,  # [s] from the command to the method's landing
+                "replan_time": self.replan_time,
+                "speed_ratio": ratio,
+                "speed_limit": self.speed_limit,
+                "method_s1": s1,
+                "method_ts1": ts1,
+            }
             s1, ts1, rule = s0, ts0, "landing_soon"
             new = self._with_stop(plan, i, s1, ts1)
         c.replace_plan(new)
@@ -210,7 +227,7 @@ class StopController:
             choice=choice,
             landing=new.steps[i].target,
             plan=new,
-            details=choice.details,
+            details=details,
         )
 
     def _keep_nominal_swing(self, step: Any) -> None:
