@@ -94,3 +94,19 @@ def test_bad_sweep_parameters_are_clear_errors():
         SweepConfig(methods=("map9d",))
     with pytest.raises(ConfigError, match="workers=0"):
         SweepConfig(workers=0)
+
+
+def test_a_walk_that_leaves_its_plan_before_the_cycle_is_a_clear_error():
+    # iCub's 6 cm soles: the push recovery's trigger fires in its undisturbed walk and
+    # stops it after the first step, so every command would find it already stopping.
+    from pathlib import Path
+
+    from hrpstop.control.walking_config import WalkingConfig
+
+    icub = Path(__file__).resolve().parents[1] / "models" / "icub" / "icub.toml"
+    cfg = SweepConfig(
+        methods=("map3d",), robot=str(icub), ticks=(0,), workers=1,
+        controller=WalkingConfig(step_adjustment=True),
+    )  # fmt: skip
+    with pytest.raises(ConfigError, match=r"left its plan: the step adjustment moved a step"):
+        run_sweep(cfg, progress=False)

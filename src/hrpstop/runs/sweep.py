@@ -136,6 +136,32 @@ def _init_worker(cfg: SweepConfig) -> None:
     trial.session.advance_to(t0)
     methods = {m: cfg.spec(m).stop_method() for m in cfg.methods}
     _WORKER.update(cfg=cfg, trial=trial, t0=t0, start=trial.session.snapshot(), methods=methods)
+    _WORKER["error"] = _left_its_plan(trial, t0)
+
+
+def _left_its_plan(trial: Any, t0: float) -> str | None:
+    """Why the undisturbed walk to the cycle no longer follows the plan (None if it does).
+
+    A controller that changes its own plan on the way (the push recovery's step
+    adjustment) would hand every command a robot that is already stopping: the rows
+    would all say ``already_ending`` and count as passes.
+    """
+    controller = trial.session.controller
+    if controller.plan.steps == trial.plan.steps:
+        return None
+    moves = getattr(controller.step_adjustment, "adjustments", [])
+    why = (
+        f"the step adjustment moved a step {len(moves)} time(s), first at t = "
+        f"{moves[0].time:.3f} s, and the robot stopped"
+        if moves
+        else "the controller changed its plan"
+    )
+    return (
+        f"the undisturbed walk to the sweep's cycle (t = {t0:.3f} s) left its plan: {why}; "
+        "every command would find the robot already stopping. Valid: a controller whose "
+        "undisturbed walk follows its plan (on small soles, without --step-adjustment; "
+        "docs/balance.md)"
+    )
 
 
 def _row(result: TrialResult, t_cycle: float, shared: str | None, wall: float) -> dict[str, Any]:
@@ -147,6 +173,8 @@ def _row(result: TrialResult, t_cycle: float, shared: str | None, wall: float) -
 def _run_ticks(ticks: list[int]) -> tuple[list[dict], int]:
     """Run every method at each command tick (from the cycle start); rows and trials simulated."""
     w = _WORKER
+    if w["error"] is not None:
+        raise ConfigError(w["error"])
     cfg, trial = w["cfg"], w["trial"]
     session = trial.session
     session.restore(w["start"])
