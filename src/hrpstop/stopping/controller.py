@@ -14,7 +14,7 @@ A stop command can arrive at any tick of the walk:
   length is limited to the original step length") and the robot stops after it; the
   outcome says so. The re-plan time is the paper's, and measured it is also where a
   re-plan starts to hurt: in kairo's and TALOS's stop sweeps a swing re-targeted
-  25-55 ms before its landing put the ZMP on the sole edge (docs/balance.md).
+  25-60 ms before its landing put the ZMP on the sole edge (docs/balance.md).
 * **Double support** (or the start transfer, before the first lift-off): stop in
   place, no new step; the ZMP reference moves from where it is, along its path,
   to the midpoint of the feet at the nominal ZMP speed.
@@ -189,24 +189,19 @@ class StopController:
         ratio = math.inf if lead < MIN_LEAD - 1e-9 else c.replan_speed_ratio(new)
         soon = False
         details = dict(choice.details)
-        why = [
-            reason
-            for reason, hit in (
-                ("re-plan time", lead < self.replan_time - 1e-9),
-                ("joint speed", ratio > self.speed_limit),
-            )
-            if hit
-        ]
+        why = []
+        if lead < self.replan_time - 1e-9:
+            why.append("re-plan time")
+        if ratio > self.speed_limit:
+            why.append("joint speed")
         if why and (s1, ts1) != (s0, ts0):
+            # The method's own step stays in ``choice``, the ratio in ``speed_ratio``.
             soon = True
             details["landing_soon"] = {
                 "why": why,
                 "lead": lead,  # [s] from the command to the method's landing
                 "replan_time": self.replan_time,
-                "speed_ratio": ratio,
                 "speed_limit": self.speed_limit,
-                "method_s1": s1,
-                "method_ts1": ts1,
             }
             s1, ts1, rule = s0, ts0, "landing_soon"
             new = self._with_stop(plan, i, s1, ts1)
