@@ -155,6 +155,24 @@ def test_mapping_round_trips(engines: Engines):
         np.testing.assert_allclose(v_b[k], mapping.qvel_to_v(qpos_b[k], qvel_b[k]))
 
 
+def test_one_state_conversions_equal_the_batched_ones_to_the_bit(engines: Engines):
+    """A single state takes a Python-float path (the momentum figures convert every tick's
+    state); it must give the batched array code's numbers exactly, so that no reported
+    figure depends on which path ran. Quaternions off the unit sphere included."""
+    rng = np.random.default_rng(7)
+    mapping = engines.mapping
+    for k in range(200):
+        qpos, qvel = engines.random_state(rng)
+        qpos[3:7] *= 1.0 + 0.5 * (k % 3 - 1)  # norms 0.5, 1, 1.5
+        qvel *= 10.0 ** rng.uniform(-3, 2)
+        batched = mapping.qvel_to_v(qpos[None], qvel[None])[0]
+        assert np.array_equal(mapping.qvel_to_v(qpos, qvel), batched)
+        assert np.array_equal(mapping.qpos_to_q(qpos), mapping.qpos_to_q(qpos[None])[0])
+        assert np.array_equal(
+            quat_wxyz_to_rotation(qpos[3:7]), quat_wxyz_to_rotation(qpos[None, 3:7])[0]
+        )
+
+
 def test_velocity_frames_by_finite_differences(engines: Engines):
     """Integrating qvel in MuJoCo and the mapped v in Pinocchio reaches the same pose."""
     rng = np.random.default_rng(3)

@@ -35,4 +35,5 @@ def centroidal_angular_momentum(
         v: Velocity (nv,), base twist in the base frame (map MuJoCo's qvel with
             :meth:`hrpstop.robots.mapping.JointMapping.qvel_to_v`).
     """
-    return centroidal_momentum(model, data, q, v)[3:]
+    h = pin.computeCentroidalMomentum(model, data, np.asarray(q, float), np.asarray(v, float))
+    return h.angular.copy()

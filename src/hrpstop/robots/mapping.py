@@ -17,6 +17,7 @@ Both engines put the base linear velocity at the base origin (not the CoM).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -32,19 +33,41 @@ __all__ = [
 ]
 
 
+_WXYZ_TO_XYZW = [1, 2, 3, 0]
+_XYZW_TO_WXYZ = [3, 0, 1, 2]
+
+
 def quat_wxyz_to_xyzw(quat_wxyz: np.ndarray) -> np.ndarray:
     """Reorder quaternions (..., 4) from (w, x, y, z) to (x, y, z, w)."""
-    return np.roll(np.asarray(quat_wxyz, dtype=float), -1, axis=-1)
+    return np.asarray(quat_wxyz, dtype=float)[..., _WXYZ_TO_XYZW]
 
 
 def quat_xyzw_to_wxyz(quat_xyzw: np.ndarray) -> np.ndarray:
     """Reorder quaternions (..., 4) from (x, y, z, w) to (w, x, y, z)."""
-    return np.roll(np.asarray(quat_xyzw, dtype=float), 1, axis=-1)
+    return np.asarray(quat_xyzw, dtype=float)[..., _XYZW_TO_WXYZ]
+
+
+def _rotation_rows(quat_wxyz: np.ndarray) -> list[list[float]]:
+    """The rows of :func:`quat_wxyz_to_rotation` of one quaternion (4,), as Python floats.
+
+    The same operations in the same order as the batched version (its norm sums the
+    squares from w to z), so the result is the same to the bit, in a tenth of the time.
+    """
+    w, x, y, z = quat_wxyz.tolist()
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    return [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ]
 
 
 def quat_wxyz_to_rotation(quat_wxyz: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) of unit quaternions (..., 4) in (w, x, y, z) order."""
     q = np.asarray(quat_wxyz, dtype=float)
+    if q.shape == (4,):
+        return np.array(_rotation_rows(q))
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     w, x, y, z = np.moveaxis(q, -1, 0)
     rot = np.stack(
@@ -139,9 +162,18 @@ class JointMapping:
     def qvel_to_v(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
         """MuJoCo qvel (..., nv) at ``qpos`` -> Pinocchio v (base linear velocity to base frame)."""
         qvel = np.asarray(qvel, dtype=float)
-        rot_base_to_world = quat_wxyz_to_rotation(np.asarray(qpos, dtype=float)[..., 3:7])
+        qpos = np.asarray(qpos, dtype=float)
         v = np.empty_like(qvel)
-        v[..., 0:3] = np.einsum("...ji,...j->...i", rot_base_to_world, qvel[..., 0:3])
+        if qvel.ndim == 1 and qpos.ndim == 1:
+            # One state (a run's every tick): Rᵀ qvel[0:3] on Python floats, summed in
+            # the order einsum sums (the same to the bit; tested).
+            (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = _rotation_rows(qpos[3:7])
+            a, b, c = qvel[0:3].tolist()
+            v[0:3] = (r00 * a + r10 * b + r20 * c, r01 * a + r11 * b + r21 * c,
+                      r02 * a + r12 * b + r22 * c)  # fmt: skip
+        else:
+            rot_base_to_world = quat_wxyz_to_rotation(qpos[..., 3:7])
+            v[..., 0:3] = np.einsum("...ji,...j->...i", rot_base_to_world, qvel[..., 0:3])
         v[..., 3:6] = qvel[..., 3:6]
         v[..., self.joint_v] = qvel[..., self.joint_qvel]
         return v
