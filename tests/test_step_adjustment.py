@@ -27,7 +27,10 @@ def kairo_plan():
 
 
 def _adjuster(**kw) -> StepAdjustment:
-    return StepAdjustment(get_robot("kairo").sole, OMEGA, 0.02, StepAdjustmentParams(**kw))
+    """kairo's rule with its reach 20 mm inside the sole: the numbers below are worked
+    for that geometry (the default reach, the sole's edges, is tested in MuJoCo)."""
+    params = StepAdjustmentParams(**{"reach_margin": 0.02, **kw})
+    return StepAdjustment(get_robot("kairo").sole, OMEGA, params)
 
 
 def _check(adj, plan, t, error_fwd_left, zmp=None):
@@ -135,3 +138,28 @@ def test_a_20_n_s_side_push_is_survived_by_stepping_and_falls_without():
     planned = push_walk("kairo", 20.0, 90.0, step_adjustment=False)
     assert planned["fell"]
     assert planned["moves"] == []
+
+
+def test_small_soles_walk_undisturbed_without_a_move():
+    """G1's 6 cm soles: the undisturbed DCM error (up to 18 mm sideways) is within three
+    quarters of the sole's reach (30 mm), so the option leaves the walk alone. Negative
+    control: measured against the stabilizer's box (20 mm inside the edges, 10 mm of
+    reach), as until 2026-12-18, the same walk moves a step in its first single support."""
+    from pathlib import Path
+
+    from hrpstop.runs.walk import run_walk
+
+    g1 = str(Path(__file__).resolve().parents[1] / "models" / "g1" / "g1.toml")
+    summary, _ = run_walk(g1, 2, WalkingConfig(step_adjustment=True))
+    assert summary["step_adjustments"] == []
+    assert not summary["failed"]
+    box = StepAdjustmentParams(reach_margin=0.02)
+    moved, _ = run_walk(g1, 2, WalkingConfig(step_adjustment=True, step_adjustment_params=box))
+    assert moved["step_adjustments"]
+
+
+def test_a_reach_margin_that_leaves_no_sole_is_refused():
+    with pytest.raises(ConfigError, match=r"reach_margin=0\.1 m leaves no sole"):
+        StepAdjustment(get_robot("kairo").sole, OMEGA, StepAdjustmentParams(reach_margin=0.1))
+    with pytest.raises(ConfigError, match="reach_margin"):
+        StepAdjustmentParams(reach_margin=-0.01)

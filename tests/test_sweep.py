@@ -97,16 +97,19 @@ def test_bad_sweep_parameters_are_clear_errors():
 
 
 def test_a_walk_that_leaves_its_plan_before_the_cycle_is_a_clear_error():
-    # iCub's 6 cm soles: the push recovery's trigger fires in its undisturbed walk and
-    # stops it after the first step, so every command would find it already stopping.
+    # iCub's 6 cm soles with the push recovery's reach 20 mm inside them (its reach until
+    # 2026-12-18): the trigger fires in the undisturbed walk and stops it after the first
+    # step, so every command would find it already stopping.
     from pathlib import Path
 
+    from hrpstop.control.step_adjustment import StepAdjustmentParams
     from hrpstop.control.walking_config import WalkingConfig
 
     icub = Path(__file__).resolve().parents[1] / "models" / "icub" / "icub.toml"
+    old_reach = StepAdjustmentParams(reach_margin=0.02)
     cfg = SweepConfig(
         methods=("map3d",), robot=str(icub), ticks=(0,), workers=1,
-        controller=WalkingConfig(step_adjustment=True),
+        controller=WalkingConfig(step_adjustment=True, step_adjustment_params=old_reach),
     )  # fmt: skip
     with pytest.raises(ConfigError, match=r"left its plan: the step adjustment moved a step"):
         run_sweep(cfg, progress=False)

@@ -2,11 +2,14 @@ r"""Push recovery by stepping: the swing foot lands where the measured DCM will 
 
 The stabilizer's DCM loop moves the CoP inside the standing sole. That absorbs a DCM
 error :math:`e = \xi - \xi^{ref}` (:math:`\xi = c + \dot c/\omega`) only while the CoP
-it needs stays inside the sole: with the reference ZMP :math:`p^{ref}` and the sole's
-usable box (the stabilizer's ``cop_margin`` inside its edges), the reach along an axis
-of the sole frame is :math:`b^+ = p_{max} - p^{ref}` ahead and
-:math:`b^- = p^{ref} - p_{min}` behind. Beyond it, with the CoP held at the edge, the
-linear inverted pendulum gives
+it needs stays inside the sole: with the reference ZMP :math:`p^{ref}` and the sole
+(``reach_margin`` inside its edges, 0 by default), the reach along an axis of the sole
+frame is :math:`b^+ = p_{max} - p^{ref}` ahead and :math:`b^- = p^{ref} - p_{min}`
+behind. It is the sole's reach, not the stabilizer's box (``cop_margin``, 20 mm inside
+the edges): on a 6 cm sole that box leaves 10 mm either side, less than the DCM error
+of an undisturbed walk (up to 18 mm sideways on G1, 11 mm on iCub, 16-18 mm on kairo
+and TALOS, whose soles are twice as wide), which the CoP carries by going past the
+box. Beyond the reach, with the CoP held at the edge, the linear inverted pendulum gives
 
 .. math::
 
@@ -28,7 +31,7 @@ alone. By default the robot then stops: the other foot closes alongside the move
 at the gait's width (``after="stop"``), and that closing step may move in turn.
 
 It acts only in single support; an undisturbed walk, whose DCM error stays inside
-three quarters of the reach, is unchanged (kairo's and TALOS's 10-step walks).
+three quarters of the reach, is unchanged (the 10-step walks of kairo, TALOS, G1 and iCub).
 """
 
 from __future__ import annotations
@@ -59,6 +62,10 @@ class StepAdjustmentParams:
     # its toe first); at 0.5 the 10 N s side pushes the ankle absorbs trigger moves that
     # make them worse.
     reach_fraction: float = 0.75
+    # [m] the CoP's reach is the sole this far inside its edges (0: the edges). Until
+    # 2026-12-18 it was the stabilizer's cop_margin (20 mm), which made the option move
+    # steps in the undisturbed walks of G1 and iCub (docs/balance.md).
+    reach_margin: float = 0.0
     recovery_time: float = 0.3  # [s] the moved step lands at most this long after the push
     min_time: float = 0.1  # [s] no change with less than this left of the swing
     max_forward: float = 0.35  # [m] landing ahead of the standing foot
@@ -77,7 +84,7 @@ class StepAdjustmentParams:
             "min_interval",
         ):  # fmt: skip
             check_positive(name, getattr(self, name))
-        for name in ("max_forward", "max_backward"):
+        for name in ("max_forward", "max_backward", "reach_margin"):
             if not getattr(self, name) >= 0.0:
                 raise ConfigError(f"{name}={getattr(self, name)} m; valid: >= 0")
         if self.min_width is not None and not 0.0 < self.min_width < self.max_width:
@@ -132,9 +139,8 @@ class StepAdjustment:
     """Decides, each single-support tick, whether the swinging step must move.
 
     Args:
-        sole: The robot's sole (its box, less ``cop_margin``, is the CoP's reach).
+        sole: The robot's sole (less ``params.reach_margin``, it is the CoP's reach).
         omega: LIPM natural frequency sqrt(g / z_c) [1/s].
-        cop_margin: The stabilizer's CoP margin inside the sole edges [m].
         params: Thresholds and reach limits.
     """
 
@@ -142,15 +148,20 @@ class StepAdjustment:
         self,
         sole: SoleGeometry,
         omega: float,
-        cop_margin: float,
         params: StepAdjustmentParams | None = None,
     ) -> None:
         self.params = StepAdjustmentParams() if params is None else params
         check_positive("omega", omega)
         self.omega = omega
-        self.back = -sole.ankle_to_heel + cop_margin
-        self.front = sole.ankle_to_toe - cop_margin
-        self.half = 0.5 * sole.width - cop_margin
+        margin = self.params.reach_margin
+        self.back = -sole.ankle_to_heel + margin  # [m] the reach, in the sole frame
+        self.front = sole.ankle_to_toe - margin
+        self.half = 0.5 * sole.width - margin
+        if not (self.back < 0.0 < self.front and self.half > 0.0):
+            raise ConfigError(
+                f"reach_margin={margin} m leaves no sole to reach: valid below "
+                f"{min(sole.ankle_to_heel, sole.ankle_to_toe, 0.5 * sole.width):.4g} m"
+            )
         p = self.params
         self.min_width = sole.width + 0.03 if p.min_width is None else p.min_width
         self.adjustments: list[Adjustment] = []

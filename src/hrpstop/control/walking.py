@@ -138,7 +138,6 @@ class WalkingController:
             self.step_adjustment = StepAdjustment(
                 robot.sole,
                 self.gains.params.omega,
-                self.stabilizer.gains.cop_margin,
                 self.config.step_adjustment_params,  # type: ignore[arg-type]
             )
         margin = None if self.stabilizer is None else self.stabilizer.gains.cart_zmp_margin
