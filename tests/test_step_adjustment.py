@@ -153,9 +153,11 @@ def test_small_soles_walk_undisturbed_without_a_move():
     summary, _ = run_walk(g1, 2, WalkingConfig(step_adjustment=True))
     assert summary["step_adjustments"] == []
     assert not summary["failed"]
+    assert 0.2 < summary["step_adjustment_peak_reach"] < 0.75  # the DCM error is seen
     box = StepAdjustmentParams(reach_margin=0.02)
     moved, _ = run_walk(g1, 2, WalkingConfig(step_adjustment=True, step_adjustment_params=box))
     assert moved["step_adjustments"]
+    assert moved["step_adjustment_peak_reach"] > 0.75
 
 
 def test_a_reach_margin_that_leaves_no_sole_is_refused():

@@ -140,6 +140,8 @@ def _run(args: argparse.Namespace) -> int:
     result["step_adjustments"] = (
         None if adjuster is None else [a.to_dict() for a in adjuster.adjustments]
     )
+    peak = None if adjuster is None else adjuster.peak_reach_fraction
+    result["step_adjustment_peak_reach"] = peak  # [1] of the reach (trigger: reach_fraction)
     marks = {}
     if result.get("command_time") is not None:
         marks[float(result["command_time"])] = "stop command"

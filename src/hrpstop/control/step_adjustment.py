@@ -112,6 +112,12 @@ def recovery_offset(e: float, reach_ahead: float, reach_behind: float, growth: f
     return 0.0
 
 
+def _part_of_reach(e: float, reach_ahead: float, reach_behind: float) -> float:
+    """|e| over the reach on its side [1] (inf when the reference ZMP is at that edge)."""
+    reach = reach_ahead if e > 0 else reach_behind
+    return abs(e) / reach if reach > 0 else math.inf
+
+
 @dataclass(frozen=True)
 class Adjustment:
     """One step moved: when, which, by how much."""
@@ -165,6 +171,9 @@ class StepAdjustment:
         p = self.params
         self.min_width = sole.width + 0.03 if p.min_width is None else p.min_width
         self.adjustments: list[Adjustment] = []
+        # The largest |e| seen, as a part of the reach on its side of its axis [1]: how
+        # close the run came to the trigger (reach_fraction), over the ticks it looked.
+        self.peak_reach_fraction = 0.0
         # Each moved step's target before its first move, by (foot, lift-off time): the
         # error is against the pattern's reference, which the move does not change, so
         # every move of a step starts from its original target.
@@ -219,6 +228,11 @@ class StepAdjustment:
         e_fwd, e_left = c * ex + s_ * ey, -s_ * ex + c * ey
         rx, ry = float(zmp_ref_in_world[0]) - support.x, float(zmp_ref_in_world[1]) - support.y
         p_fwd, p_left = c * rx + s_ * ry, -s_ * rx + c * ry
+        self.peak_reach_fraction = max(
+            self.peak_reach_fraction,
+            _part_of_reach(e_fwd, self.front - p_fwd, p_fwd - self.back),
+            _part_of_reach(e_left, self.half - p_left, p_left + self.half),
+        )
         k = p.reach_fraction
         ahead, behind = k * (self.front - p_fwd), k * (p_fwd - self.back)
         left, right = k * (self.half - p_left), k * (p_left + self.half)

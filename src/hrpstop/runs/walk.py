@@ -92,6 +92,9 @@ def run_plan(
         "step_adjustments": None
         if controller.step_adjustment is None
         else [a.to_dict() for a in controller.step_adjustment.adjustments],
+        "step_adjustment_peak_reach": None
+        if controller.step_adjustment is None
+        else controller.step_adjustment.peak_reach_fraction,
         "disturbance": None if disturbance is None else disturbance.to_dict(),
         "com_height": controller.com_height,
     }
