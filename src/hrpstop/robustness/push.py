@@ -192,7 +192,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--film", default=None, metavar="PNG", help="filmstrips of a 20 N s side push")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--quick", action="store_true", help="one impulse per direction")
+    p.add_argument(
+        "--scale", type=float, default=1.0,
+        help="multiply every impulse (e.g. 0.5 for a robot of half kairo's 58 kg)",
+    )  # fmt: skip
     args = p.parse_args(argv)
+    if not (math.isfinite(args.scale) and args.scale > 0):
+        p.error(f"--scale {args.scale}: valid: a positive number")
     if args.film is not None:
         film(args.film, (args.robot or ["kairo"])[0])
     if args.out is None:
@@ -207,6 +213,7 @@ def main(argv: list[str] | None = None) -> int:
             "left": [10.0, 15.0, 20.0, 25.0],
             "right": [10.0, 15.0, 20.0, 25.0],
         }
+    impulses = {name: [args.scale * i for i in values] for name, values in impulses.items()}
     rows = push_grid(args.robot or ["kairo"], impulses, args.workers)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
