@@ -84,6 +84,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
 
     from hrpstop.cli._common import emit_json, trial_observers, walking_config_from, write_renders
+    from hrpstop.control.step_adjustment import summary_of as step_adjustment_summary
     from hrpstop.errors import ConfigError
     from hrpstop.runs.spec import StopTrigger, TrialSpec
     from hrpstop.runs.trial import run_trial
@@ -136,12 +137,7 @@ def _run(args: argparse.Namespace) -> int:
     result["states"] = args.states
     result["ramp_feedforward"] = spec.controller.ramp_feedforward
     result["deflection"] = spec.controller.deflection_mode
-    adjuster = done.trial.session.controller.step_adjustment
-    result["step_adjustments"] = (
-        None if adjuster is None else [a.to_dict() for a in adjuster.adjustments]
-    )
-    peak = None if adjuster is None else adjuster.peak_reach_fraction
-    result["step_adjustment_peak_reach"] = peak  # [1] of the reach (trigger: reach_fraction)
+    result.update(step_adjustment_summary(done.trial.session.controller.step_adjustment))
     marks = {}
     if result.get("command_time") is not None:
         marks[float(result["command_time"])] = "stop command"

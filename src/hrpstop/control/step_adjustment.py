@@ -45,7 +45,7 @@ from hrpstop.errors import ConfigError, check_positive
 from hrpstop.pattern.gait import FootPose, FootstepPlan, Step
 from hrpstop.robots.description import SoleGeometry
 
-__all__ = ["AFTER", "StepAdjustment", "StepAdjustmentParams", "recovery_offset"]
+__all__ = ["AFTER", "StepAdjustment", "StepAdjustmentParams", "recovery_offset", "summary_of"]
 
 AFTER = ("stop", "continue")
 
@@ -116,6 +116,20 @@ def _part_of_reach(e: float, reach_ahead: float, reach_behind: float) -> float:
     """|e| over the reach on its side [1] (inf when the reference ZMP is at that edge)."""
     reach = reach_ahead if e > 0 else reach_behind
     return abs(e) / reach if reach > 0 else math.inf
+
+
+def summary_of(adjuster: StepAdjustment | None) -> dict[str, object]:
+    """The run summary's step-adjustment keys (None each when the option is off).
+
+    ``step_adjustments``: every move (:meth:`Adjustment.to_dict`);
+    ``step_adjustment_peak_reach``: :attr:`StepAdjustment.peak_reach_fraction` [1].
+    """
+    if adjuster is None:
+        return {"step_adjustments": None, "step_adjustment_peak_reach": None}
+    return {
+        "step_adjustments": [a.to_dict() for a in adjuster.adjustments],
+        "step_adjustment_peak_reach": adjuster.peak_reach_fraction,
+    }
 
 
 @dataclass(frozen=True)
@@ -228,14 +242,17 @@ class StepAdjustment:
         e_fwd, e_left = c * ex + s_ * ey, -s_ * ex + c * ey
         rx, ry = float(zmp_ref_in_world[0]) - support.x, float(zmp_ref_in_world[1]) - support.y
         p_fwd, p_left = c * rx + s_ * ry, -s_ * rx + c * ry
+        # The CoP's reach from the reference ZMP on each side of each axis [m].
+        reach_ahead, reach_behind = self.front - p_fwd, p_fwd - self.back
+        reach_left, reach_right = self.half - p_left, p_left + self.half
         self.peak_reach_fraction = max(
             self.peak_reach_fraction,
-            _part_of_reach(e_fwd, self.front - p_fwd, p_fwd - self.back),
-            _part_of_reach(e_left, self.half - p_left, p_left + self.half),
+            _part_of_reach(e_fwd, reach_ahead, reach_behind),
+            _part_of_reach(e_left, reach_left, reach_right),
         )
         k = p.reach_fraction
-        ahead, behind = k * (self.front - p_fwd), k * (p_fwd - self.back)
-        left, right = k * (self.half - p_left), k * (p_left + self.half)
+        ahead, behind = k * reach_ahead, k * reach_behind
+        left, right = k * reach_left, k * reach_right
         if -behind <= e_fwd <= ahead and -right <= e_left <= left:
             return None
         tau_new = max(min(tau, p.recovery_time), p.min_time)

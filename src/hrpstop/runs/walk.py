@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from hrpstop.control.step_adjustment import summary_of as step_adjustment_summary
 from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.pattern.gait import FootstepPlan, WalkParams
 from hrpstop.robots.description import RobotDescription
@@ -89,12 +90,7 @@ def run_plan(
         "stabilizer": controller.stabilizer is not None,
         "ramp_feedforward": controller.config.ramp_feedforward,
         "deflection": controller.config.deflection_mode,
-        "step_adjustments": None
-        if controller.step_adjustment is None
-        else [a.to_dict() for a in controller.step_adjustment.adjustments],
-        "step_adjustment_peak_reach": None
-        if controller.step_adjustment is None
-        else controller.step_adjustment.peak_reach_fraction,
+        **step_adjustment_summary(controller.step_adjustment),
         "disturbance": None if disturbance is None else disturbance.to_dict(),
         "com_height": controller.com_height,
     }
