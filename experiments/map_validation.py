@@ -52,6 +52,15 @@ def _run_kairo(folder: Path, quick: bool) -> None:
     run_validation(cfg, folder, workers=2)
 
 
+def _commit(folder: Path) -> str | None:
+    """The commit of the folder's last invocation (``runs.jsonl``), if it recorded one."""
+    runs = folder / "runs.jsonl"
+    if not runs.is_file():
+        return None
+    lines = [json.loads(t) for t in runs.read_text().splitlines() if t.strip()]
+    return lines[-1].get("commit") if lines else None
+
+
 def _load(folder: Path) -> tuple[dict, dict]:
     from hrpstop.errors import ConfigError
 
@@ -127,6 +136,10 @@ def main(argv: list[str] | None = None) -> int:
                 f"`{head['params']['controller']}`; now: `{current}`): rerun that command "
                 "into a new folder to measure this one"
             )
+        from hrpstop.provenance import source_note
+
+        recorded = {"source": head["params"].get("source"), "commit": _commit(folder)}
+        made += "; " + source_note(recorded, "its cells")
         table = os.path.relpath(folder / "validation.md", args.out)
         where = f"the map's and the physical boundary at every (t_c, T_s1): [{table}]({table})"
         sections += [*body, "", f"{made}; slices: {', '.join(shown) or 'none'}; {where}.", ""]

@@ -74,6 +74,15 @@ def load_rows(folder: Path) -> list[dict]:
     return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
 
 
+def sweep_provenance(folder: Path) -> str:
+    """Whether the sweep in ``folder`` came from this code (its ``summary.json``)."""
+    from hrpstop.provenance import source_note
+
+    path = folder / "summary.json"
+    recorded = json.loads(path.read_text()).get("provenance") if path.is_file() else None
+    return source_note(recorded, "the sweep's trials")
+
+
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     from hrpstop.reproduction.results import (
@@ -94,6 +103,7 @@ def main(argv: list[str] | None = None) -> int:
         sweep_cmd = SWEEP_COMMAND.replace("DIR", str(folder))
         how = f"it read the output of {sweep_cmd}, run before"
         command += f" --from {folder}"
+    how += "; " + sweep_provenance(folder)
     result = compare(load_rows(folder), args, command, how, t0)
     print(f"wrote {write_result(result, args.out)} ({result.status})")
     return 0

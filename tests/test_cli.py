@@ -79,7 +79,11 @@ def test_walk_plot_writes_the_zmp_figure_and_refuses_another_suffix(tmp_path, ca
     png = tmp_path / "walk.png"
     assert main(["walk", "--steps", "1", "--plot", str(png), "--json"]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert json.loads(capsys.readouterr().out)["plot"] == str(png)
+    out = json.loads(capsys.readouterr().out)
+    assert out["plot"] == str(png)
+    from hrpstop.provenance import source_digest
+
+    assert out["provenance"]["source"] == source_digest()  # which code walked
     assert main(["walk", "--steps", "1", "--plot", str(tmp_path / "walk.pdf")]) == 2
     assert "must end in .png" in capsys.readouterr().err
     assert not (tmp_path / "walk.pdf").exists()

@@ -94,6 +94,12 @@ def test_installed_short_stop(installed):
     assert result["commanded"] is True
     assert result["fell"] is False
     assert result["at_rest"] is True
+    # The installed copy is this checkout's code (same digest), and not a git checkout.
+    from hrpstop.provenance import digest_of
+
+    source = Path(__file__).resolve().parents[1] / "src" / "hrpstop"
+    assert result["provenance"]["source"] == digest_of(source)
+    assert result["provenance"]["commit"] is None
 
 
 def test_wheel_contents(tmp_path):

@@ -6,6 +6,7 @@ import argparse
 
 from hrpstop.cli._common import add_trial_outputs
 from hrpstop.pattern.ending import ENDING_KINDS
+from hrpstop.provenance import provenance
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -138,6 +139,7 @@ def _run(args: argparse.Namespace) -> int:
     result["ramp_feedforward"] = spec.controller.ramp_feedforward
     result["deflection"] = spec.controller.deflection_mode
     result.update(step_adjustment_summary(done.trial.session.controller.step_adjustment))
+    result["provenance"] = provenance()
     marks = {}
     if result.get("command_time") is not None:
         marks[float(result["command_time"])] = "stop command"

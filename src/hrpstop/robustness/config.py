@@ -122,11 +122,14 @@ class MonteCarloConfig:
     def params(self) -> dict[str, Any]:
         """Everything the results depend on (not ``trials``), JSON-ready."""
         from hrpstop import __version__
+        from hrpstop.provenance import source_digest
 
         robot = trial_spec(self).robot_description
         return {
             "format": FORMAT,
             "hrpstop": __version__,
+            # The package's source (hrpstop.provenance): other code is another study.
+            "source": source_digest(),
             "spec": self.spec.text(),
             "seed": self.seed,
             "methods": list(self.methods),

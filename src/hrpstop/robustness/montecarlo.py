@@ -39,6 +39,7 @@ from typing import Any
 
 from hrpstop.atomic import atomic_write_text
 from hrpstop.errors import ConfigError
+from hrpstop.provenance import source_commit
 from hrpstop.robustness.config import (
     PARAMS_FILE,
     RUNS_FILE,
@@ -126,7 +127,7 @@ def run_montecarlo(
         wall = time.perf_counter()
         bar = tqdm(total=len(todo), desc="Monte Carlo trials", unit="trial",
                    file=sys.stderr, disable=not progress)  # fmt: skip
-        facts = backend.describe()
+        facts = dict(backend.describe(), commit=source_commit())
         ran = 0
         try:
             with open(path, "a", encoding="utf-8") as stream:

@@ -34,6 +34,7 @@ from typing import Any
 from hrpstop.control.ik_interface import IkGains, ik_gains_for
 from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.errors import ConfigError
+from hrpstop.provenance import provenance
 from hrpstop.robots.registry import robot_reference
 from hrpstop.runs.result import TrialResult
 from hrpstop.runs.spec import TrialSpec
@@ -262,6 +263,7 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
         disturbance=None if cfg.disturbance is None else cfg.disturbance.to_dict(),
         angular_momentum_task=not _ik_gains(cfg.controller, robot).free_angular_momentum,
         ramp_feedforward=cfg.controller.ramp_feedforward,
+        provenance=provenance(),
     )
     return {"rows": rows, "summary": summary}
 

@@ -16,6 +16,7 @@ import numpy as np
 from hrpstop.control.step_adjustment import summary_of as step_adjustment_summary
 from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.pattern.gait import FootstepPlan, WalkParams
+from hrpstop.provenance import provenance
 from hrpstop.robots.description import RobotDescription
 from hrpstop.runs.judge import BalanceJudge, FailureRules
 from hrpstop.runs.loop import FallJudge, Loop, Observer
@@ -93,6 +94,7 @@ def run_plan(
         **step_adjustment_summary(controller.step_adjustment),
         "disturbance": None if disturbance is None else disturbance.to_dict(),
         "com_height": controller.com_height,
+        "provenance": provenance(),
     }
     judged = balance.summary()
     judged.pop("failure_rules")

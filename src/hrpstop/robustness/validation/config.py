@@ -147,10 +147,12 @@ class ValidationConfig:
     def params(self) -> dict[str, Any]:
         """Everything the results depend on, JSON-ready (with the map's fingerprint)."""
         from hrpstop import __version__
+        from hrpstop.provenance import source_digest
 
         return {
             "format": FORMAT,
             "hrpstop": __version__,
+            "source": source_digest(),  # the package's source (hrpstop.provenance)
             "robot": self.spec().robot_description.name,
             "map": _map_fingerprint(self),
             "n_steps": self.n_steps,

@@ -25,6 +25,7 @@ from typing import Any
 
 from hrpstop.atomic import atomic_write_text
 from hrpstop.errors import ConfigError
+from hrpstop.provenance import source_commit
 from hrpstop.robustness.folder import check_folder, load_trials
 from hrpstop.robustness.validation.config import Cell, ValidationConfig, map_cells
 from hrpstop.robustness.validation.summary import DEFAULT_VLS, summarize
@@ -135,7 +136,7 @@ def run_validation(
         wall = time.perf_counter()
         bar = tqdm(total=sum(map(len, todo)), desc="forced stops", unit="trial",
                    file=sys.stderr, disable=not progress)  # fmt: skip
-        facts = backend.describe()
+        facts = dict(backend.describe(), commit=source_commit())
         ran = 0
         try:
             with open(path, "a", encoding="utf-8") as stream:
