@@ -66,7 +66,11 @@ def _numbers_table(comparisons: Sequence[Comparison]) -> list[str]:
 
 
 def _environment() -> str:
-    parts = [f"Python {platform.python_version()}"]
+    from hrpstop.provenance import source_commit, source_digest
+
+    commit = source_commit()
+    parts = [f"hrpstop source {source_digest()}" + (f" (commit {commit})" if commit else "")]
+    parts.append(f"Python {platform.python_version()}")
     for name in ("mujoco", "pinocchio", "numpy"):
         try:
             module = __import__(name)
