@@ -48,10 +48,16 @@ def digest_of(root: Path) -> str:
     return h.hexdigest()[:16]
 
 
-@functools.lru_cache(maxsize=1)
 def source_digest() -> str:
-    """The digest of the ``hrpstop`` package this process imported (computed once)."""
-    return digest_of(_PACKAGE)
+    """The digest of the ``hrpstop`` package's files when this process imported this module.
+
+    Taken at import, not at the end of a run: a checkout edited while a long run goes on
+    must not lend the run its new digest.
+    """
+    return _DIGEST
+
+
+_DIGEST = digest_of(_PACKAGE)
 
 
 def _git(*args: str) -> str | None:
