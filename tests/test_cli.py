@@ -84,6 +84,10 @@ def test_walk_plot_writes_the_zmp_figure_and_refuses_another_suffix(tmp_path, ca
     from hrpstop.provenance import source_digest
 
     assert out["provenance"]["source"] == source_digest()  # which code walked
+    from hrpstop.robots.loading import robot_digest
+    from hrpstop.robots.registry import get_robot
+
+    assert out["robot_digest"] == robot_digest(get_robot("kairo"))  # ... which robot
     assert main(["walk", "--steps", "1", "--plot", str(tmp_path / "walk.pdf")]) == 2
     assert "must end in .png" in capsys.readouterr().err
     assert not (tmp_path / "walk.pdf").exists()

@@ -73,3 +73,30 @@ def test_a_study_folder_cannot_be_resumed_by_other_code(tmp_path, monkeypatch):
         mc_config._key.cache_clear()
     runs = [json.loads(t) for t in (tmp_path / "runs.jsonl").read_text().splitlines()]
     assert runs[0]["commit"] == prov.source_commit()
+
+
+def test_an_edited_robot_file_is_another_robot_and_another_study(tmp_path):
+    """The study key held the robot's name only: an edited robot file resumed the old
+    trials. The robot digest (its compiled scene and description) is in the key now."""
+    from pathlib import Path
+
+    from hrpstop.robots.loading import robot_digest
+    from hrpstop.robots.registry import get_robot
+
+    original = Path(__file__).resolve().parents[1] / "models" / "g1" / "g1.toml"
+    here, edited = tmp_path / "a" / "g1.toml", tmp_path / "b" / "g1.toml"
+    for path in (here, edited):
+        path.parent.mkdir()
+    text = original.read_text()
+    here.write_text(text)
+    assert "left_elbow_joint = 0.6" in text
+    edited.write_text(text.replace("left_elbow_joint = 0.6", "left_elbow_joint = 0.5"))
+    # The same file elsewhere is the same robot (no machine paths in the digest) ...
+    assert robot_digest(get_robot(str(here))) == robot_digest(get_robot(str(original)))
+    # ... and one changed joint angle of its half-sitting posture is another one.
+    assert robot_digest(get_robot(str(edited))) != robot_digest(get_robot(str(here)))
+    keys = [
+        MonteCarloConfig(parse_spec("push=1"), 1, robot=str(p), n_steps=4, first_step=1).key()
+        for p in (here, edited)
+    ]
+    assert keys[0] != keys[1]

@@ -7,6 +7,7 @@ import argparse
 from hrpstop.cli._common import add_trial_outputs
 from hrpstop.pattern.ending import ENDING_KINDS
 from hrpstop.provenance import provenance
+from hrpstop.robots.loading import robot_digest
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -140,6 +141,7 @@ def _run(args: argparse.Namespace) -> int:
     result["deflection"] = spec.controller.deflection_mode
     result.update(step_adjustment_summary(done.trial.session.controller.step_adjustment))
     result["provenance"] = provenance()
+    result["robot_digest"] = robot_digest(done.trial.robot)
     marks = {}
     if result.get("command_time") is not None:
         marks[float(result["command_time"])] = "stop command"

@@ -6,7 +6,9 @@ with ``copy.copy(model)`` before changing its parameters).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+import hashlib
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +36,7 @@ __all__ = [
     "mujoco_model",
     "new_data",
     "pinocchio_model",
+    "robot_digest",
     "sole_scale",
     "suggest_gait",
 ]
@@ -50,6 +53,24 @@ def mujoco_model(robot: RobotDescription) -> mujoco.MjModel:
     if not path.is_file():
         raise RobotError(f"robot {robot.name!r}: MJCF file {path} does not exist")
     return _scene(str(path), path.stat().st_mtime_ns)
+
+
+def robot_digest(robot: RobotDescription) -> str:
+    """16 hex digits fingerprinting the robot a run simulates and controls.
+
+    The SHA-256 of the compiled scene (MuJoCo's binary model, which holds every number
+    the simulation uses: links, meshes, joints, servos, contacts; it also changes with
+    the MuJoCo version) and of the description the controller reads (its ``repr``,
+    without the machine's file paths). A robot file edited between two runs of a
+    study, or its MJCF, gives another digest.
+    """
+    model = mujoco_model(robot)
+    binary = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, binary)
+    described = dataclasses.replace(robot, mjcf_path=Path(), source="")
+    h = hashlib.sha256(binary.tobytes())
+    h.update(repr(described).encode())
+    return h.hexdigest()[:16]
 
 
 def new_data(robot: RobotDescription, model: mujoco.MjModel | None = None) -> mujoco.MjData:

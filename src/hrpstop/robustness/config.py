@@ -123,6 +123,7 @@ class MonteCarloConfig:
         """Everything the results depend on (not ``trials``), JSON-ready."""
         from hrpstop import __version__
         from hrpstop.provenance import source_digest
+        from hrpstop.robots.loading import robot_digest
 
         robot = trial_spec(self).robot_description
         return {
@@ -134,6 +135,9 @@ class MonteCarloConfig:
             "seed": self.seed,
             "methods": list(self.methods),
             "robot": robot.name,
+            # The robot simulated and controlled (its compiled scene and description):
+            # an edited robot file is another study.
+            "robot_digest": robot_digest(robot),
             "n_steps": self.n_steps,
             "first_step": self.first_step,
             "tc": self.tc,

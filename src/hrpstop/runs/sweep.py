@@ -35,6 +35,7 @@ from hrpstop.control.ik_interface import IkGains, ik_gains_for
 from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.errors import ConfigError
 from hrpstop.provenance import provenance
+from hrpstop.robots.loading import robot_digest
 from hrpstop.robots.registry import robot_reference
 from hrpstop.runs.result import TrialResult
 from hrpstop.runs.spec import TrialSpec
@@ -259,6 +260,7 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
         cycle_ticks=n,
         dt=base.dt,
         robot=robot.name,
+        robot_digest=robot_digest(robot),
         cpu_count=os.cpu_count(),
         disturbance=None if cfg.disturbance is None else cfg.disturbance.to_dict(),
         angular_momentum_task=not _ik_gains(cfg.controller, robot).free_angular_momentum,

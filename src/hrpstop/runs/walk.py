@@ -18,6 +18,7 @@ from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.pattern.gait import FootstepPlan, WalkParams
 from hrpstop.provenance import provenance
 from hrpstop.robots.description import RobotDescription
+from hrpstop.robots.loading import robot_digest
 from hrpstop.runs.judge import BalanceJudge, FailureRules
 from hrpstop.runs.loop import FallJudge, Loop, Observer
 from hrpstop.runs.momentum import MomentumObserver
@@ -80,6 +81,7 @@ def run_plan(
     start_mid = 0.5 * (start["left"].xy + start["right"].xy)
     summary = {
         "robot": robot.name,
+        "robot_digest": robot_digest(robot),
         "fell": judge.fell,
         "fall_reason": judge.reason,
         "fall_time": judge.time,

@@ -148,12 +148,14 @@ class ValidationConfig:
         """Everything the results depend on, JSON-ready (with the map's fingerprint)."""
         from hrpstop import __version__
         from hrpstop.provenance import source_digest
+        from hrpstop.robots.loading import robot_digest
 
         return {
             "format": FORMAT,
             "hrpstop": __version__,
             "source": source_digest(),  # the package's source (hrpstop.provenance)
             "robot": self.spec().robot_description.name,
+            "robot_digest": robot_digest(self.spec().robot_description),
             "map": _map_fingerprint(self),
             "n_steps": self.n_steps,
             "step": self.step,
