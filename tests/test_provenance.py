@@ -100,3 +100,13 @@ def test_an_edited_robot_file_is_another_robot_and_another_study(tmp_path):
         for p in (here, edited)
     ]
     assert keys[0] != keys[1]
+
+
+def test_the_command_line_says_which_code_it_is(capsys):
+    from hrpstop.cli import main
+
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0
+    out = capsys.readouterr().out
+    assert out.startswith("hrpstop 0.1.0 (source ") and prov.source_digest() in out

@@ -17,12 +17,28 @@ from hrpstop.errors import HrpstopError
 __all__ = ["build_parser", "main"]
 
 
+class _Version(argparse.Action):
+    """``--version``: which code this is (:mod:`hrpstop.provenance`), then exit."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        from hrpstop.provenance import provenance
+
+        p = provenance()
+        commit = p["commit"] or "not a git checkout"
+        print(f"hrpstop {p['hrpstop']} (source {p['source']}, commit {commit})")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser with every command group registered."""
     parser = argparse.ArgumentParser(
         prog="hrpstop",
         description="Emergent walking stop for humanoids: preview control, criteria maps, MuJoCo.",
     )
+    parser.add_argument(
+        "--version", action=_Version, nargs=0,
+        help="print the version, the package's source digest and its git commit, and exit",
+    )  # fmt: skip
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     subparsers.required = True
     package = importlib.import_module(__name__)
