@@ -223,6 +223,7 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
 
     base = cfg.spec(None)
     robot = base.robot_description
+    digest = robot_digest(robot)  # before the run: a robot file edited meanwhile is not this run's
     for m in cfg.methods:  # build and cache the criteria map once, before the workers start
         cfg.spec(m).stop_method()
     _, n = command_grid(base.plan, cfg.first_step, base.dt)
@@ -260,7 +261,7 @@ def run_sweep(cfg: SweepConfig, progress: bool = True) -> dict[str, Any]:
         cycle_ticks=n,
         dt=base.dt,
         robot=robot.name,
-        robot_digest=robot_digest(robot),
+        robot_digest=digest,
         cpu_count=os.cpu_count(),
         disturbance=None if cfg.disturbance is None else cfg.disturbance.to_dict(),
         angular_momentum_task=not _ik_gains(cfg.controller, robot).free_angular_momentum,

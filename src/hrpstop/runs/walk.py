@@ -67,6 +67,7 @@ def run_plan(
         robot, plan, config, disturbance=disturbance, push_reference_time=push_reference_time
     )
     controller = session.controller
+    digest = robot_digest(robot)  # before the run, as the source digest is taken at import
     duration = (plan.end_time + REST_AFTER) if duration is None else duration
     tracer, balance, judge = TraceObserver(), BalanceJudge(), FallJudge()
     momentum = MomentumObserver()
@@ -81,7 +82,7 @@ def run_plan(
     start_mid = 0.5 * (start["left"].xy + start["right"].xy)
     summary = {
         "robot": robot.name,
-        "robot_digest": robot_digest(robot),
+        "robot_digest": digest,
         "fell": judge.fell,
         "fall_reason": judge.reason,
         "fall_time": judge.time,

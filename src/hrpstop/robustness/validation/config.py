@@ -150,12 +150,13 @@ class ValidationConfig:
         from hrpstop.provenance import source_digest
         from hrpstop.robots.loading import robot_digest
 
+        robot = self.spec().robot_description
         return {
             "format": FORMAT,
             "hrpstop": __version__,
             "source": source_digest(),  # the package's source (hrpstop.provenance)
-            "robot": self.spec().robot_description.name,
-            "robot_digest": robot_digest(self.spec().robot_description),
+            "robot": robot.name,
+            "robot_digest": robot_digest(robot),
             "map": _map_fingerprint(self),
             "n_steps": self.n_steps,
             "step": self.step,
