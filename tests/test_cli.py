@@ -44,6 +44,28 @@ def test_gains_json(capsys):
     assert out["preview_gain"][0] < 0
 
 
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["walk"],
+        ["stop"],
+        ["sweep"],
+        ["map", "validate", "--out", "unused"],
+    ],
+)
+def test_free_angular_momentum_is_the_no_form_of_the_l_task_switch(argv):
+    """The issue's ``--free-angular-momentum`` turns the L task off, as ``--no-...`` does."""
+    from hrpstop.cli._common import ik_gains_from
+
+    parser = build_parser()
+    assert parser.parse_args(argv).angular_momentum_task is None  # the robot's own
+    free = parser.parse_args([*argv, "--free-angular-momentum"])
+    assert free.angular_momentum_task is False
+    assert ik_gains_from(free).free_angular_momentum is True
+    on = parser.parse_args([*argv, "--angular-momentum-task"])
+    assert ik_gains_from(on).free_angular_momentum is False
+
+
 def test_bad_parameter_is_a_clear_error(capsys):
     assert main(["gains", "--zc", "-1", "--json"]) == 2
     assert "com_height" in capsys.readouterr().err

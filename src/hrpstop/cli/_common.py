@@ -17,17 +17,9 @@ def emit_json(obj: Any) -> None:
 
 def add_trial_outputs(p: Any) -> None:
     """The options ``walk`` and ``stop`` share: IK choice and what a run writes."""
-    import argparse
-
     p.add_argument("--rrd", default=None, help="write a Rerun recording to this path")
     p.add_argument("--frames", default=None, help="write a filmstrip PNG of MuJoCo renders")
-    p.add_argument(
-        "--angular-momentum-task",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="control (or, with --no-..., leave free) the centroidal angular momentum L in "
-        "the whole-body IK (default: the robot's, L free unless its file says otherwise)",
-    )
+    add_angular_momentum_switch(p)
     add_controller_switches(p)
     p.add_argument("--video", default=None, help="write an MP4 of MuJoCo renders to this path")
     p.add_argument(
@@ -70,6 +62,28 @@ def add_deflection_option(p: Any) -> None:
         default=None,
         help="add the expected servo deflection tau/kp to the joint references, for the "
         "F/T-measured loads or the stabilizer's planned ones (default: off; docs/balance.md)",
+    )
+
+
+def add_angular_momentum_switch(p: Any, scope: str = "") -> None:
+    """``--[no-]angular-momentum-task`` and its alias ``--free-angular-momentum`` (= ``--no-...``).
+
+    ``scope`` starts the help text (e.g. "gait-cycle sweep: ").
+    """
+    import argparse
+
+    p.add_argument(
+        "--angular-momentum-task",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help=f"{scope}control (or, with --no-..., leave free) the centroidal angular momentum "
+        "L in the whole-body IK (default: the robot's, L free unless its file says otherwise)",
+    )
+    p.add_argument(
+        "--free-angular-momentum",
+        dest="angular_momentum_task",
+        action="store_false",
+        help="the same as --no-angular-momentum-task: the L task off, for comparison",
     )
 
 

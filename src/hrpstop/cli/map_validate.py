@@ -55,15 +55,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="V_L candidates [m] to re-judge the cells with (default 0.005..0.10 by 0.005 for the "
         "robot's own map, none for --method-map)",
     )  # fmt: skip
-    v.add_argument(
-        "--angular-momentum-task",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="control (or leave free) the centroidal angular momentum L in the whole-body IK "
-        "of every trial (default: the robot's)",
-    )
-    from hrpstop.cli._common import add_controller_switches
+    from hrpstop.cli._common import add_angular_momentum_switch, add_controller_switches
 
+    add_angular_momentum_switch(v, "every trial: ")
     add_controller_switches(v)
     v.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     v.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a Dask scheduler")

@@ -58,15 +58,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="stop ending after the modified step (default: the map's, else 'close')",
     )
-    p.add_argument(
-        "--angular-momentum-task",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="gait-cycle sweep: control (or, with --no-..., leave free) the centroidal angular "
-        "momentum L in the whole-body IK (default: the robot's, L free unless its file says so)",
-    )
-    from hrpstop.cli._common import add_controller_switches
+    from hrpstop.cli._common import add_angular_momentum_switch, add_controller_switches
 
+    add_angular_momentum_switch(p, "gait-cycle sweep: ")
     add_controller_switches(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
