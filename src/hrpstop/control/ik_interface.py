@@ -44,7 +44,10 @@ class IkGains:
     momentum_selection: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
     # P dominates L (and the waist dominates L): a CoM that gives way to L moves the ZMP.
     linear_momentum_weight: float = 100.0  # [1] on P / M [m/s]
-    angular_momentum_weight: float = 10.0  # [1] on L / M [m²/s]; see docs/rmc.md
+    # [1] on L / M [m²/s], when L is controlled. 15, chosen by measurement over 10-30 on
+    # the 10-step walks (docs/rmc.md): it halves L on kairo and TALOS (10 left kairo at
+    # 0.504 of free) with the least edge time on TALOS of the weights tried.
+    angular_momentum_weight: float = 15.0
     free_angular_momentum: bool = True  # True: L is not controlled (S's L rows dropped)
     damping: float = 1e-6  # [1], Tikhonov term ε on ||v||² (keeps the QP strictly convex)
     solver: str = "qp"  # "qp": RMC with limits as QP bounds; "pinv": the old pseudo-inverse
