@@ -130,6 +130,15 @@ class TouchdownParams:
     adapt: float = 0.5  # [1] fraction of the observed height error corrected per touchdown
     max_offset: float = 0.005  # [m] bound on the learned landing height offset
     settle: float = 0.1  # [s] decay of the offset once the foot is down
+    # A foot the F/T sensor sees down before its planned landing (in the last tenth of its
+    # swing) stops there: its target is held at the height it had, instead of descending
+    # on into the floor until the planned landing (a position target pressed into a stiff
+    # contact through stiff servos: the impact pulses of docs/balance.md).
+    hold_on_touchdown: bool = True
+    # The offset a touchdown learns shapes the next swings, not the rest of this one (the
+    # first lift-off's prior still shapes the swing it was seen in). False: the new offset
+    # applies at once, a step of the target at the touchdown (0.1-0.2 mm in one tick).
+    offset_per_swing: bool = True
 
     def __post_init__(self) -> None:
         if not self.landing_speed >= 0:
@@ -178,6 +187,12 @@ class TouchdownTiming:
         # re-timed swing: (re-plan time, new landing, gap [m]).
         self._swing: dict[str, tuple[float, float] | None] = {"left": None, "right": None}
         self._blend: dict[str, tuple[float, float, float] | None] = {"left": None, "right": None}
+        # Per foot: the offset its current swing is shaped with [m], the height its target
+        # is held at after a touchdown before the planned landing [m], the target's last
+        # height in the swing [m].
+        self._shaped = {"left": 0.0, "right": 0.0}
+        self._held: dict[str, float | None] = {"left": None, "right": None}
+        self._last_z = {"left": 0.0, "right": 0.0}
         # The swing (t0, t1) whose lift-off and touchdown were last learned from, per foot.
         self._liftoff_seen: dict[str, tuple[float, float] | None] = {"left": None, "right": None}
         self._touchdown_seen: dict[str, tuple[float, float] | None] = {"left": None, "right": None}
@@ -201,6 +216,8 @@ class TouchdownTiming:
                     self._liftoff_seen[side] = swing
                     lift_z = feet[side].sample(t0 - 1e-9)[0][2]
                     self.liftoff(swing_z[side] - lift_z)
+                    if not self.errors:
+                        self._shaped[side] = self.offset  # the prior shapes this swing too
                 continue
             if event != "touchdown" or swing is None or self._touchdown_seen[side] == swing:
                 continue
@@ -215,7 +232,14 @@ class TouchdownTiming:
             self.touchdown(t, t1, height)
 
     def delta_z(
-        self, side: str, t: float, t0: float | None, t1: float | None, in_contact: bool
+        self,
+        side: str,
+        t: float,
+        t0: float | None,
+        t1: float | None,
+        in_contact: bool,
+        z_base: float = 0.0,
+        rate_base: float = 0.0,
     ) -> tuple[float, float]:
         """Height offset [m] and its rate [m/s] for ``side`` at ``t``.
 
@@ -225,18 +249,31 @@ class TouchdownTiming:
             t0: Its current (or last) swing's planned lift-off [s]; None if none yet.
             t1: That swing's planned landing [s].
             in_contact: Whether the F/T sensor says the foot is in contact.
+            z_base: The foot target's height before this offset [m] (for the hold).
+            rate_base: Its rate [m/s].
         """
         if t0 is None or t1 is None or t <= t0:
             return 0.0, 0.0
+        p = self.params
+        last = self._swing[side]
+        if last is None or last[0] != t0:  # a new swing
+            self._shaped[side] = self.offset
+            self._held[side] = None
         if t < t1:
             self._after[side] = None
             self._down[side] = in_contact and tau_of(t, t0, t1) > 0.9
-            z, rate = self._in_swing(t, t0, t1)
-            last = self._swing[side]
+            if p.hold_on_touchdown and (self._down[side] or self._held[side] is not None):
+                # Down before the planned landing: stay where the target was.
+                if self._held[side] is None:
+                    self._held[side] = self._last_z[side]
+                self._down[side] = True
+                self._swing[side] = (t0, t1)
+                return self._held[side] - z_base, -rate_base
+            z, rate = self._in_swing(side, t, t0, t1)
             if last is not None and last[0] == t0 and last[1] != t1 and last[1] > t - 1e-9:
                 # Re-timed in mid-air (a stop): the profile of the new landing time
                 # starts from where the old one was, the gap fading out by the landing.
-                old, _ = self._in_swing(t, t0, last[1])
+                old, _ = self._in_swing(side, t, t0, last[1])
                 self._blend[side] = (t, t1, old - z)
             self._swing[side] = (t0, t1)
             blend = self._blend[side]
@@ -246,11 +283,13 @@ class TouchdownTiming:
                 tau = tau_of(t, tr, t1)
                 z += gap * (1.0 - tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau))
                 rate -= gap * 30.0 * tau**2 * (1.0 - tau) ** 2 / span
+            self._last_z[side] = z_base + z
             return z, rate
-        p = self.params
         after = self._after[side]
-        if after is None:
-            after = self.offset
+        if after is None:  # the planned landing: from the swing's offset, or the held height
+            after = self._shaped[side] if p.offset_per_swing else self.offset
+            if self._held[side] is not None:
+                after = self._held[side] - z_base
         if in_contact:
             self._down[side] = True  # latched: a bounce does not restart the descent
         if self._down[side]:
@@ -262,16 +301,17 @@ class TouchdownTiming:
         self._after[side] = after
         return after, rate
 
-    def _in_swing(self, t: float, t0: float, t1: float) -> tuple[float, float]:
-        """The offset [m] and its rate [m/s] of a swing from ``t0`` to ``t1`` at ``t`` < ``t1``."""
+    def _in_swing(self, side: str, t: float, t0: float, t1: float) -> tuple[float, float]:
+        """Offset [m] and rate [m/s] of ``side``'s swing from ``t0`` to ``t1`` at ``t`` < ``t1``."""
         p = self.params
+        offset = self._shaped[side] if p.offset_per_swing else self.offset
         duration = t1 - t0
         tau = (t - t0) / duration
         s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
         ds = 30.0 * tau**2 * (1.0 - tau) ** 2 / duration
         bump = p.landing_speed * duration * tau**3 * (1.0 - tau)
         dbump = p.landing_speed * (3.0 * tau**2 - 4.0 * tau**3)
-        return self.offset * s + bump, self.offset * ds + dbump
+        return offset * s + bump, offset * ds + dbump
 
     def liftoff(self, height: float) -> None:
         """Learn from a lift-off: the F/T sensor saw the foot leave the floor.

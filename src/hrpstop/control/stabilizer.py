@@ -78,6 +78,11 @@ class StabilizerGains:
     attitude_leak: float = 1.0  # [s]
     force: float = 2e-5  # [m] / ([N] [s]) foot height rate per force-split error
     force_leak: float = 0.3  # [s]
+    # [s] time constant of the low-pass on the F/T vertical forces that the force-difference
+    # loop compares (0: the raw forces). A landing's impact is a pulse of one control
+    # period (435-1336 N on kairo and TALOS), not a force split to correct: read raw, the
+    # loop lifted the landing foot by 0.12 mm in one tick and it bounced (docs/balance.md).
+    force_filter: float = 0.02
     max_dz: float = 0.02  # [m]
     state_feedback: float = 0.01  # [1] per tick: blend of the measured CoM state into the cart's
     velocity_filter: float = 0.2  # [1] low-pass factor of the measured CoM velocity
@@ -101,7 +106,7 @@ class StabilizerGains:
             raise ConfigError(f"state_feedback={self.state_feedback}; valid: [0, 1]")
         if not 0.0 < self.velocity_filter <= 1.0:
             raise ConfigError(f"velocity_filter={self.velocity_filter}; valid: (0, 1]")
-        for key in ("cop", "dcm", "attitude", "cop_margin"):
+        for key in ("cop", "dcm", "attitude", "cop_margin", "force_filter"):
             if not getattr(self, key) >= 0:
                 raise ConfigError(f"{key}={getattr(self, key)} must be >= 0")
         if self.cart_zmp_margin is not None and not self.cart_zmp_margin >= 0:
@@ -192,6 +197,8 @@ class Stabilizer:
         self._last_com: tuple[float, float] | None = None  # (x, y) [m]
         self.com_velocity = np.zeros(2)  # filtered measured CoM velocity [m/s]
         self.desired_zmp = np.zeros(2)
+        # The force-difference loop's low-passed vertical forces (left - right, sum) [N].
+        self._force_diff, self._force_total = 0.0, self.weight
         self.desired_share = {"left": 0.5, "right": 0.5}  # [1] of the vertical force, per foot
         self.desired_cop = {s: np.full(2, np.nan) for s in SIDES}  # world [m]
         g = self.gains
@@ -279,12 +286,16 @@ class Stabilizer:
         # The desired vertical-force share of each foot (none when nothing is loaded).
         any_loaded = loaded["left"] or loaded["right"]
         self.desired_share = share if any_loaded else {s: 0.0 for s in SIDES}
-        # 3. Foot force difference control.
+        # 3. Foot force difference control, on the low-passed forces.
+        if g.force_filter > 0:
+            a = dt / (g.force_filter + dt)
+            self._force_diff += a * ((fz[0] - fz[1]) - self._force_diff)
+            self._force_total += a * ((fz[0] + fz[1]) - self._force_total)
+        else:
+            self._force_diff, self._force_total = fz[0] - fz[1], fz[0] + fz[1]
         if both:
-            total = fz[0] + fz[1]
-            diff_des = total * (share["left"] - share["right"])  # f_left - f_right wanted
-            diff_meas = fz[0] - fz[1]
-            self.dz += dt * (-g.force * (diff_des - diff_meas) - self.dz / g.force_leak)
+            diff_des = self._force_total * (share["left"] - share["right"])  # f_l - f_r wanted
+            self.dz += dt * (-g.force * (diff_des - self._force_diff) - self.dz / g.force_leak)
         else:
             self.dz -= dt * self.dz / g.force_leak
         self.dz = min(max(float(self.dz), -g.max_dz), g.max_dz)

@@ -144,7 +144,11 @@ class WalkingController:
         self.cart_limit = None if margin is None else CartZmpLimit(robot.sole, margin)
         self._corrections: dict = {}
         self.landing = LandingCompensation(self.dt) if self.config.landing else None
-        self.touchdown = TouchdownTiming(self.dt) if self.config.touchdown_timing else None
+        self.touchdown = (
+            TouchdownTiming(self.dt, self.config.touchdown_params)  # type: ignore[arg-type]
+            if self.config.touchdown_timing
+            else None
+        )
         weight = robot.mass * 9.81
         self.contact = ContactHysteresis(0.10 * weight, 0.03 * weight)  # from the F/T forces
         self.contact.state[:] = True
@@ -247,8 +251,10 @@ class WalkingController:
             if self.touchdown is not None:
                 swing = traj.last_swing(t)
                 if swing is not None:
+                    base, base_rate = sampled[side]  # the swing's own height, not corrected
+                    in_contact = bool(self.contact.state[SIDES.index(side)])
                     dz, dz_rate = self.touchdown.delta_z(
-                        side, t, swing[0], swing[1], bool(self.contact.state[SIDES.index(side)])
+                        side, t, swing[0], swing[1], in_contact, float(base[2]), float(base_rate[2])
                     )
                     if dz or dz_rate:
                         pose, rate = pose.copy(), rate.copy()

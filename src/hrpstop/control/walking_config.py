@@ -48,6 +48,7 @@ class WalkingConfig:
     stabilizer_gains: object | None = None  # control.stabilizer.StabilizerGains; None: defaults
     landing: bool = True  # swing foot compensates the measured waist lean (control.landing)
     touchdown_timing: bool = True  # learn the landing height from F/T touchdowns (landing)
+    touchdown_params: object | None = None  # control.landing.TouchdownParams; None: defaults
     ik_gains: object | None = None  # control.ik_interface.IkGains when the caller gives none
     com_source: str = "estimate"  # "estimate" (encoders + IMU + feet) or "truth" (simulator)
     anchor_on_plan: bool = True  # the estimator anchors landed feet at their planned poses
