@@ -1,0 +1,140 @@
+"""Landing: the force-difference loop ignores impact pulses, a foot down early stays down.
+
+Each mechanism against its switch (``StabilizerGains.force_filter``,
+``TouchdownParams.hold_on_touchdown``, ``TouchdownParams.offset_per_swing``), and in
+MuJoCo the stop whose landing bounced (docs/balance.md, "Where the single-support ZMP
+error comes from").
+"""
+
+import numpy as np
+import pytest
+
+from hrpstop import ConfigError
+from hrpstop.control.landing import TouchdownParams, TouchdownTiming
+from hrpstop.control.stabilizer import Stabilizer, StabilizerGains
+from hrpstop.robots.description import SoleGeometry
+from hrpstop.robots.measurement import Measurement
+
+SOLE = SoleGeometry(0.2172, 0.138, 0.059)
+FEET = {"left": np.array([0.0, 0.1, 0.0]), "right": np.array([0.0, -0.1, 0.0])}
+BOTH_DOWN = {"left": False, "right": False}
+DT = 0.005
+
+
+def _meas(fz: tuple[float, float]) -> Measurement:
+    return Measurement(
+        time=0.0,
+        zmp_in_world=np.zeros(2),
+        foot_zmp_in_world=np.array([(0.0, 0.1), (0.0, -0.1)]),
+        normal_force=np.array(fz),
+        in_contact=np.array([True, True]),
+        support_polygon_in_world=np.zeros((4, 2)),
+        support_margin=0.05,
+        com_in_world=np.array([0.0, 0.0, 0.77]),
+        base_position_in_world=np.zeros(3),
+        base_tilt=0.0,
+        fell=False,
+        fall_reason=None,
+    )
+
+
+def _dz_after_a_pulse(force_filter: float) -> float:
+    """Force-difference height offset [m] after 20 even ticks and one 1000 N tick."""
+    gains = StabilizerGains(cop=0.0, force_filter=force_filter)
+    st = Stabilizer(SOLE, 3.5, 58.0, DT, gains, ankle_stiffness=30000.0)
+    zero = np.zeros(2)
+    for fz in [(285.0, 285.0)] * 20 + [(1000.0, 285.0)]:
+        st.update(_meas(fz), zero, zero, zero, FEET, BOTH_DOWN)
+    return st.dz
+
+
+def test_the_force_difference_loop_does_not_answer_an_impact_pulse():
+    # The wanted split is even (p_d between the feet). One control period of 1000 N on
+    # the left foot (a landing's impact) moves the raw loop's feet by 0.07 mm; through
+    # the 20 ms low-pass, by a fifth of that.
+    raw = _dz_after_a_pulse(0.0)
+    filtered = _dz_after_a_pulse(0.02)
+    assert raw > 5e-5  # the left foot is raised against the pulse
+    assert 0.0 < filtered < 0.25 * raw
+
+
+def test_a_negative_force_filter_is_refused():
+    with pytest.raises(ConfigError, match="force_filter"):
+        StabilizerGains(force_filter=-0.01)
+
+
+def _held_path(hold: bool) -> dict[float, float]:
+    """Target heights [m] (swing + offset) by time [s] of a swing that touches at 0.75 s."""
+    td = TouchdownTiming(DT, TouchdownParams(hold_on_touchdown=hold))
+    t0, t1 = 0.0, 0.8
+    path = {}
+    for k in range(1, round(t1 / DT) + 4):
+        t = round(k * DT, 6)
+        tau = min(t / t1, 1.0)
+        base = 0.04 * 16 * tau**2 * (1 - tau) ** 2  # a swing's own height, 0 at both ends
+        rate = 0.04 * 16 * (2 * tau * (1 - tau) ** 2 - 2 * tau**2 * (1 - tau)) / t1
+        dz, _ = td.delta_z("left", t, t0, t1, t >= 0.75, base, rate)
+        path[t] = base + dz
+    return path
+
+
+def test_a_foot_down_before_its_planned_landing_is_held_there():
+    held = _held_path(True)
+    down = [z for t, z in held.items() if 0.75 <= t < 0.8]
+    assert max(down) - min(down) < 1e-12  # from the touchdown to the planned landing
+    assert down[0] == pytest.approx(held[0.745])  # where the target was
+    assert down[0] > 0.0  # above the landing pose: the floor met it early
+    # After the planned landing the held height settles toward the pose (no jump).
+    assert 0.0 < held[0.8] < down[0] and held[0.8] == pytest.approx(down[0], rel=0.1)
+    free = _held_path(False)
+    assert free[0.795] < free[0.75] - 1e-4  # without the hold it keeps descending
+
+
+def test_a_touchdown_shapes_the_next_swing_not_the_rest_of_its_own():
+    steps = {}
+    for per_swing in (True, False):
+        td = TouchdownTiming(DT, TouchdownParams(offset_per_swing=per_swing))
+        before, _ = td.delta_z("left", 0.70, 0.0, 0.8, False)
+        td.touchdown(0.70, 0.8, 0.002)  # a touchdown learned 1 mm more offset (adapt 0.5)
+        after, _ = td.delta_z("left", 0.705, 0.0, 0.8, False)
+        steps[per_swing] = after - before
+        assert td.offset == pytest.approx(0.001)
+        # The next swing is shaped with it.
+        td.delta_z("left", 0.81, 0.0, 0.8, True)
+        nxt, _ = td.delta_z("left", 1.6 - 1e-6, 0.9, 1.6, False)
+        assert nxt == pytest.approx(0.001, abs=2e-5)
+    assert abs(steps[True]) < 1e-4  # the swing's own descent over one tick
+    assert steps[False] > steps[True] + 5e-4  # the new offset, at once
+
+
+def test_a_re_timed_landing_that_bounced_now_keeps_its_margin():
+    # kairo's map3d stop at t_c = 0.62 s of step 5: the re-plan lands 0.08 s sooner and
+    # steeply, the foot touched 25 ms early and was pushed on into the floor, bounced,
+    # and the standing foot's CoP sat 1 mm from its edge. With the landing held where the
+    # floor met it and the force loop deaf to the impact it keeps more than 10 mm; with
+    # the three switches off it is the old 1.0 mm (the negative control).
+    import dataclasses
+
+    from hrpstop.control.stabilizer import stabilizer_gains_for
+    from hrpstop.control.walking_config import WalkingConfig
+    from hrpstop.robots.registry import get_robot
+    from hrpstop.runs.spec import StopTrigger, TrialSpec
+    from hrpstop.runs.trial import run_trial
+
+    def row(config: WalkingConfig) -> dict:
+        spec = TrialSpec(
+            n_steps=8, method="map3d", trigger=StopTrigger(tc=0.62, step=5), controller=config
+        )
+        return run_trial(spec, []).result.to_row()
+
+    new = row(WalkingConfig())
+    assert not new["failed"], new["failure_reason"]
+    assert new["min_support_margin"] > 0.010
+    old_gains = dataclasses.replace(stabilizer_gains_for(get_robot("kairo")), force_filter=0.0)
+    old = row(
+        WalkingConfig(
+            stabilizer_gains=old_gains,
+            touchdown_params=TouchdownParams(hold_on_touchdown=False, offset_per_swing=False),
+        )
+    )
+    assert old["min_support_margin"] < 0.005
