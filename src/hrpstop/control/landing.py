@@ -174,6 +174,11 @@ class TouchdownTiming:
       it, a late one lowers it). Before the first touchdown, the offset is the
       target's height above the lift-off pose when the F/T sensor saw the foot
       come free (so the first landing already knows how far the soles sink).
+
+    Two rules keep the target from fighting the floor (``TouchdownParams``): a foot
+    the F/T sensor sees down in the last tenth of its swing is held at the height
+    its target had (``hold_on_touchdown``), and the offset a touchdown learns shapes
+    the next swings, not the rest of this one (``offset_per_swing``).
     """
 
     def __init__(self, dt: float, params: TouchdownParams | None = None) -> None:
