@@ -1,66 +1,16 @@
-"""Landing: the force-difference loop ignores impact pulses, a foot down early stays down.
+"""Landing: a foot down early stays down, a touchdown shapes the next swing.
 
-Each mechanism against its switch (``StabilizerGains.force_filter``,
-``TouchdownParams.hold_on_touchdown``, ``TouchdownParams.offset_per_swing``), and in
-MuJoCo the stop whose landing bounced (docs/balance.md, "Where the single-support ZMP
-error comes from").
+Each rule against its switch (``TouchdownParams.hold_on_touchdown``,
+``TouchdownParams.offset_per_swing``; the force-difference loop's low-pass,
+``StabilizerGains.force_filter``, is in ``test_stabilizer.py``), and in MuJoCo the stop
+whose landing bounced (docs/balance.md, "The landing change").
 """
 
-import numpy as np
 import pytest
 
-from hrpstop import ConfigError
 from hrpstop.control.landing import TouchdownParams, TouchdownTiming
-from hrpstop.control.stabilizer import Stabilizer, StabilizerGains
-from hrpstop.robots.description import SoleGeometry
-from hrpstop.robots.measurement import Measurement
 
-SOLE = SoleGeometry(0.2172, 0.138, 0.059)
-FEET = {"left": np.array([0.0, 0.1, 0.0]), "right": np.array([0.0, -0.1, 0.0])}
-BOTH_DOWN = {"left": False, "right": False}
 DT = 0.005
-
-
-def _meas(fz: tuple[float, float]) -> Measurement:
-    return Measurement(
-        time=0.0,
-        zmp_in_world=np.zeros(2),
-        foot_zmp_in_world=np.array([(0.0, 0.1), (0.0, -0.1)]),
-        normal_force=np.array(fz),
-        in_contact=np.array([True, True]),
-        support_polygon_in_world=np.zeros((4, 2)),
-        support_margin=0.05,
-        com_in_world=np.array([0.0, 0.0, 0.77]),
-        base_position_in_world=np.zeros(3),
-        base_tilt=0.0,
-        fell=False,
-        fall_reason=None,
-    )
-
-
-def _dz_after_a_pulse(force_filter: float) -> float:
-    """Force-difference height offset [m] after 20 even ticks and one 1000 N tick."""
-    gains = StabilizerGains(cop=0.0, force_filter=force_filter)
-    st = Stabilizer(SOLE, 3.5, 58.0, DT, gains, ankle_stiffness=30000.0)
-    zero = np.zeros(2)
-    for fz in [(285.0, 285.0)] * 20 + [(1000.0, 285.0)]:
-        st.update(_meas(fz), zero, zero, zero, FEET, BOTH_DOWN)
-    return st.dz
-
-
-def test_the_force_difference_loop_does_not_answer_an_impact_pulse():
-    # The wanted split is even (p_d between the feet). One control period of 1000 N on
-    # the left foot (a landing's impact) moves the raw loop's feet by 0.07 mm; through
-    # the 20 ms low-pass, by a fifth of that.
-    raw = _dz_after_a_pulse(0.0)
-    filtered = _dz_after_a_pulse(0.02)
-    assert raw > 5e-5  # the left foot is raised against the pulse
-    assert 0.0 < filtered < 0.25 * raw
-
-
-def test_a_negative_force_filter_is_refused():
-    with pytest.raises(ConfigError, match="force_filter"):
-        StabilizerGains(force_filter=-0.01)
 
 
 def _held_path(hold: bool) -> dict[float, float]:

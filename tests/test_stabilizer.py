@@ -91,3 +91,28 @@ def test_bad_gains():
         StabilizerGains(cop=-1.0)
     with pytest.raises(ConfigError, match="max_dz"):
         StabilizerGains(max_dz=0.0)
+
+
+def _dz_after_a_pulse(force_filter: float) -> float:
+    """Force-difference height offset [m] after 20 even ticks and one 1000 N tick."""
+    st = Stabilizer(SOLE, 3.5, 58.0, 0.005, StabilizerGains(cop=0.0, force_filter=force_filter))
+    zero = np.zeros(2)
+    both_down = {"left": False, "right": False}
+    for fz in [(285.0, 285.0)] * 20 + [(1000.0, 285.0)]:
+        st.update(_meas(*fz), zero, zero, zero, FEET, both_down)
+    return st.dz
+
+
+def test_the_force_difference_loop_does_not_answer_an_impact_pulse():
+    # The wanted split is even (p_d between the feet). One control period of 1000 N on
+    # the left foot (a landing's impact) moves the raw loop's feet by 0.07 mm; through
+    # the 20 ms low-pass, by a fifth of that (docs/balance.md, "The landing change").
+    raw = _dz_after_a_pulse(0.0)
+    filtered = _dz_after_a_pulse(0.02)
+    assert raw > 5e-5  # the left foot is raised against the pulse
+    assert 0.0 < filtered < 0.25 * raw
+
+
+def test_a_negative_force_filter_is_refused():
+    with pytest.raises(ConfigError, match="force_filter"):
+        StabilizerGains(force_filter=-0.01)
