@@ -163,3 +163,31 @@ def planned_loads(stabilizer: Any, weight: float) -> tuple[np.ndarray, np.ndarra
     cops = np.array([stabilizer.desired_cop[s] for s in sides])
     cops[~np.isfinite(cops)] = 0.0  # an unloaded foot's CoP is not used
     return fz, cops
+
+
+def observe_tick_loads(
+    compensation: DeflectionCompensation,
+    mode: str,
+    stabilizer: Any,
+    meas: Any,
+    weight: float,
+    pattern: Any,
+    omega: float,
+) -> None:
+    """Hand ``compensation`` one tick's loads: the stabilizer's ("planned") or the F/T sensors'.
+
+    Args:
+        compensation: The compensation to feed.
+        mode: ``"planned"`` or ``"measured"`` (``WalkingConfig.deflection_mode``).
+        stabilizer: The stabilizer (its force split and CoPs, for "planned").
+        meas: The tick's measurement (its F/T loads, for "measured").
+        weight: The robot's weight [N].
+        pattern: The tick's pattern sample (its CoM and ZMP give the CoM acceleration).
+        omega: LIPM natural frequency [1/s].
+    """
+    if mode == "planned":
+        fz, cops = planned_loads(stabilizer, weight)
+    else:
+        fz, cops = measured_loads(meas, weight)
+    acc = omega**2 * (pattern.com_in_world - pattern.zmp_in_world)
+    compensation.observe(fz, cops, acc)

@@ -19,7 +19,7 @@ import pinocchio as pin
 from hrpstop.constants import GRAVITY
 from hrpstop.control.cart_limit import CartZmpLimit
 from hrpstop.control.contact import ContactHysteresis
-from hrpstop.control.deflection import DeflectionCompensation, measured_loads, planned_loads
+from hrpstop.control.deflection import DeflectionCompensation, observe_tick_loads
 from hrpstop.control.estimation import KinematicInertialEstimator
 from hrpstop.control.ik_interface import (
     FootTarget,
@@ -369,16 +369,11 @@ class WalkingController:
 
     def _observe_deflection_loads(self, meas: Measurement) -> None:
         """Hand the deflection compensation this tick's loads (``WalkingConfig.deflection``)."""
-        if self._last_out is None:
-            return
-        weight = self.robot.mass * GRAVITY
-        if self.config.deflection_mode == "planned":
-            fz, cops = planned_loads(self.stabilizer, weight)
-        else:
-            fz, cops = measured_loads(meas, weight)
-        p = self._last_out.pattern
-        acc = self.gains.params.omega**2 * (p.com_in_world - p.zmp_in_world)
-        self.deflection.observe(fz, cops, acc)
+        if self._last_out is not None:
+            observe_tick_loads(
+                self.deflection, self.config.deflection_mode, self.stabilizer, meas,
+                self.robot.mass * GRAVITY, self._last_out.pattern, self.gains.params.omega,
+            )  # fmt: skip
 
     # ---- snapshots (sweeps restart trials from a saved tick) -----------------------------
     def snapshot(self) -> dict:
