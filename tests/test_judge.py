@@ -112,3 +112,20 @@ def test_a_foot_in_the_air_when_judging_starts_lifted_off_at_its_planned_lift_of
     assert not judge._touch.state[k]  # the foot is in the air
     assert judge._off_since[k] == pytest.approx(step.liftoff_time)
     assert judge._off_since[1 - k] == -np.inf  # the standing foot never lifted
+
+
+def test_single_support_is_each_step_from_its_lift_off_tick_to_before_its_landing_tick():
+    # The ZMP error's phase: a tick at a planned lift-off is in, one at a landing is out, at
+    # every step (the plan's times are sums of durations; phase_at(t) alone put kairo's
+    # lift-off tick in for steps 0-5 and out for 6-10: the negative control).
+    from hrpstop.runs.judge import in_single_support
+
+    plan = straight_walk(walk_params_for(get_robot("kairo"), 10))
+    dt = 0.005
+    raw = []
+    for step in plan.steps:
+        lift, land = round(step.liftoff_time / dt) * dt, round(step.landing_time / dt) * dt
+        assert in_single_support(plan, lift) and not in_single_support(plan, lift - dt)
+        assert in_single_support(plan, land - dt) and not in_single_support(plan, land)
+        raw.append(plan.phase_at(lift).kind == "single")
+    assert len(set(raw)) == 2  # without the nanosecond, in or out by rounding

@@ -3,7 +3,9 @@
 Each rule against its switch (``TouchdownParams.hold_on_touchdown``,
 ``TouchdownParams.offset_per_swing``; the force-difference loop's low-pass,
 ``StabilizerGains.force_filter``, is in ``test_stabilizer.py``), and in MuJoCo the stop
-whose landing bounced (docs/balance.md, "The landing change").
+whose landing bounced (docs/balance.md, "The landing change") and the late forced stop
+whose re-planned foot met the floor while still carried forward (the hold's gate,
+``TouchdownParams.hold_within``).
 """
 
 import pytest
@@ -13,8 +15,11 @@ from hrpstop.control.landing import TouchdownParams, TouchdownTiming
 DT = 0.005
 
 
-def _held_path(hold: bool) -> dict[float, float]:
-    """Target heights [m] (swing + offset) by time [s] of a swing that touches at 0.75 s."""
+def _held_path(hold: bool, travel: float = 0.0) -> dict[float, float]:
+    """Target heights [m] (swing + offset) by time [s] of a swing that touches at 0.75 s.
+
+    ``travel`` [m]: the horizontal distance left to the landing at every tick.
+    """
     td = TouchdownTiming(DT, TouchdownParams(hold_on_touchdown=hold))
     t0, t1 = 0.0, 0.8
     path = {}
@@ -23,7 +28,7 @@ def _held_path(hold: bool) -> dict[float, float]:
         tau = min(t / t1, 1.0)
         base = 0.04 * 16 * tau**2 * (1 - tau) ** 2  # a swing's own height, 0 at both ends
         rate = 0.04 * 16 * (2 * tau * (1 - tau) ** 2 - 2 * tau**2 * (1 - tau)) / t1
-        dz, _ = td.delta_z("left", t, t0, t1, t >= 0.75, base, rate)
+        dz, _ = td.delta_z("left", t, t0, t1, t >= 0.75, base, rate, travel)
         path[t] = base + dz
     return path
 
@@ -38,6 +43,30 @@ def test_a_foot_down_before_its_planned_landing_is_held_there():
     assert 0.0 < held[0.8] < down[0] and held[0.8] == pytest.approx(down[0], rel=0.1)
     free = _held_path(False)
     assert free[0.795] < free[0.75] - 1e-4  # without the hold it keeps descending
+
+
+def test_a_foot_still_carried_toward_its_landing_is_not_held():
+    # The gate: down 6 mm short of its landing (hold_within 5 mm) the target goes on as
+    # without the hold; 4 mm short it is held.
+    assert _held_path(True, travel=0.006) == _held_path(False, travel=0.006)
+    near = _held_path(True, travel=0.004)
+    assert near == _held_path(True)
+    assert near != _held_path(False)
+
+
+def test_a_swing_re_timed_in_mid_air_takes_a_touchdowns_offset_at_once():
+    td = TouchdownTiming(DT, TouchdownParams())
+    td.delta_z("left", 0.60, 0.0, 0.8, False)
+    td.delta_z("left", 0.605, 0.0, 0.75, False)  # a stop re-times the landing: 0.8 -> 0.75 s
+    before, _ = td.delta_z("left", 0.70, 0.0, 0.75, False)
+    td.touchdown(0.70, 0.75, 0.002)  # 1 mm more offset learned
+    after, _ = td.delta_z("left", 0.705, 0.0, 0.75, False)
+    assert after - before > 5e-4  # at once, as with offset_per_swing off
+    plain = TouchdownTiming(DT, TouchdownParams())  # the same swing, not re-timed
+    a, _ = plain.delta_z("left", 0.70, 0.0, 0.75, False)
+    plain.touchdown(0.70, 0.75, 0.002)
+    b, _ = plain.delta_z("left", 0.705, 0.0, 0.75, False)
+    assert abs(b - a) < 1e-4
 
 
 def test_a_touchdown_shapes_the_next_swing_not_the_rest_of_its_own():
@@ -88,3 +117,24 @@ def test_a_re_timed_landing_that_bounced_now_keeps_its_margin():
         )
     )
     assert old["min_support_margin"] < 0.005
+
+
+def test_a_late_forced_stop_whose_foot_meets_the_floor_short_of_its_target_does_not_fall():
+    # kairo's map validation, t_c = 0.74 s of step 4, s1 = 0.293 m, T_s1 = 0.85 s (an
+    # admissible cell): the re-planned foot meets the floor while the re-plan still carries
+    # it forward. Held there (the gate off: hold_within 1 m) it fell; with the gate and the
+    # re-timed swing's offset at once it stands (docs/balance.md, "The landing change").
+    from hrpstop.control.walking_config import WalkingConfig
+    from hrpstop.robustness.validation.config import Cell, ValidationConfig
+    from hrpstop.robustness.validation.trial import run_group
+
+    cell = Cell(0, 0.74, 0.85, 0.2925671186994811, "hi", 0.0, 0.0, 0.0)
+
+    def line(params: TouchdownParams) -> dict:
+        cfg = ValidationConfig(tc_values=(0.74,), controller=WalkingConfig(touchdown_params=params))
+        return run_group(cfg, [cell])[0]
+
+    new = line(TouchdownParams())
+    assert not new["fell"], new["fall_reason"]
+    ungated = line(TouchdownParams(hold_within=1.0))
+    assert ungated["fell"]

@@ -139,6 +139,11 @@ class TouchdownParams:
     # first lift-off's prior still shapes the swing it was seen in). False: the new offset
     # applies at once, a step of the target at the touchdown (0.1-0.2 mm in one tick).
     offset_per_swing: bool = True
+    # [m] The hold starts only once the foot's horizontal target is within this of its
+    # landing: a foot that meets the floor while a re-plan still carries it forward (a
+    # late stop) is not held short of its new target. A swing re-timed in mid-air takes
+    # the offset a touchdown learns at once, as if offset_per_swing were False.
+    hold_within: float = 0.005
 
     def __post_init__(self) -> None:
         if not self.landing_speed >= 0:
@@ -147,6 +152,7 @@ class TouchdownParams:
             raise ConfigError(f"adapt={self.adapt}; valid: [0, 1]")
         check_positive("max_offset", self.max_offset)
         check_positive("settle", self.settle)
+        check_positive("hold_within", self.hold_within)
 
 
 def tau_of(t: float, t0: float, t1: float) -> float:
@@ -198,6 +204,7 @@ class TouchdownTiming:
         self._shaped = {"left": 0.0, "right": 0.0}
         self._held: dict[str, float | None] = {"left": None, "right": None}
         self._last_z = {"left": 0.0, "right": 0.0}
+        self._retimed = {"left": False, "right": False}  # the swing was re-timed in mid-air
         # The swing (t0, t1) whose lift-off and touchdown were last learned from, per foot.
         self._liftoff_seen: dict[str, tuple[float, float] | None] = {"left": None, "right": None}
         self._touchdown_seen: dict[str, tuple[float, float] | None] = {"left": None, "right": None}
@@ -245,6 +252,7 @@ class TouchdownTiming:
         in_contact: bool,
         z_base: float = 0.0,
         rate_base: float = 0.0,
+        travel: float = 0.0,
     ) -> tuple[float, float]:
         """Height offset [m] and its rate [m/s] for ``side`` at ``t``.
 
@@ -256,6 +264,8 @@ class TouchdownTiming:
             in_contact: Whether the F/T sensor says the foot is in contact.
             z_base: The foot target's height before this offset [m] (for the hold).
             rate_base: Its rate [m/s].
+            travel: Horizontal distance [m] from the foot's target to its landing (the
+                hold waits for it to be under ``hold_within``).
         """
         if t0 is None or t1 is None or t <= t0:
             return 0.0, 0.0
@@ -264,21 +274,28 @@ class TouchdownTiming:
         if last is None or last[0] != t0:  # a new swing
             self._shaped[side] = self.offset
             self._held[side] = None
+            self._retimed[side] = False
         if t < t1:
             self._after[side] = None
             self._down[side] = in_contact and tau_of(t, t0, t1) > 0.9
-            if p.hold_on_touchdown and (self._down[side] or self._held[side] is not None):
+            near = travel < p.hold_within
+            if p.hold_on_touchdown and (
+                (self._down[side] and near) or self._held[side] is not None
+            ):
                 # Down before the planned landing: stay where the target was.
                 if self._held[side] is None:
                     self._held[side] = self._last_z[side]
                 self._down[side] = True
                 self._swing[side] = (t0, t1)
                 return self._held[side] - z_base, -rate_base
+            before = self._offset_of(side)
+            if last is not None and last[0] == t0 and last[1] != t1 and last[1] > t - 1e-9:
+                self._retimed[side] = True
             z, rate = self._in_swing(side, t, t0, t1)
             if last is not None and last[0] == t0 and last[1] != t1 and last[1] > t - 1e-9:
                 # Re-timed in mid-air (a stop): the profile of the new landing time
                 # starts from where the old one was, the gap fading out by the landing.
-                old, _ = self._in_swing(side, t, t0, last[1])
+                old, _ = self._in_swing(side, t, t0, last[1], before)
                 self._blend[side] = (t, t1, old - z)
             self._swing[side] = (t0, t1)
             blend = self._blend[side]
@@ -292,7 +309,7 @@ class TouchdownTiming:
             return z, rate
         after = self._after[side]
         if after is None:  # the planned landing: from the swing's offset, or the held height
-            after = self._shaped[side] if p.offset_per_swing else self.offset
+            after = self._offset_of(side)
             if self._held[side] is not None:
                 after = self._held[side] - z_base
         if in_contact:
@@ -306,10 +323,19 @@ class TouchdownTiming:
         self._after[side] = after
         return after, rate
 
-    def _in_swing(self, side: str, t: float, t0: float, t1: float) -> tuple[float, float]:
+    def _offset_of(self, side: str) -> float:
+        """The landing offset [m] ``side``'s current swing is shaped with."""
+        if self.params.offset_per_swing and not self._retimed[side]:
+            return self._shaped[side]
+        return self.offset
+
+    def _in_swing(
+        self, side: str, t: float, t0: float, t1: float, offset: float | None = None
+    ) -> tuple[float, float]:
         """Offset [m] and rate [m/s] of ``side``'s swing from ``t0`` to ``t1`` at ``t`` < ``t1``."""
         p = self.params
-        offset = self._shaped[side] if p.offset_per_swing else self.offset
+        if offset is None:
+            offset = self._offset_of(side)
         duration = t1 - t0
         tau = (t - t0) / duration
         s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)

@@ -23,6 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 from hrpstop.constants import GRAVITY
+from hrpstop.runs.judge import in_single_support
 from hrpstop.runs.loop import Loop, Observer
 
 __all__ = ["CommandedZmpObserver", "zmp_split"]
@@ -42,7 +43,7 @@ class CommandedZmpObserver(Observer):
         self.q.append(out.ik.q.copy())
         self.zmp_ref.append(np.asarray(out.pattern.zmp_ref_in_world, dtype=float).copy())
         self.zmp_measured.append(np.asarray(meas.zmp_in_world, dtype=float)[:2].copy())
-        self.single.append(loop.session.controller.plan.phase_at(out.time).kind == "single")
+        self.single.append(in_single_support(loop.session.controller.plan, out.time))
 
 
 def _rms(err: np.ndarray) -> float:

@@ -13,7 +13,7 @@ velocity) and the F/T-measured ZMP each tick, and reports
 * ``max_slip`` [m]: largest horizontal displacement of a sole corner while its foot
   stays loaded (from the instant it became loaded);
 * ``zmp_error_rms`` [m]: rms of |measured − reference ZMP| over the plan's single
-  support phases;
+  support phases, each [lift-off, landing) (:func:`in_single_support`);
 * ``touchdown_error`` [s]: largest |actual − planned| touchdown, the actual one
   detected from the F/T vertical force with hysteresis
   (:class:`~hrpstop.control.contact.ContactHysteresis`, the controller's own
@@ -48,7 +48,7 @@ from hrpstop.sim.sensing import convex_hull, point_margin_in_polygon
 if TYPE_CHECKING:
     from hrpstop.runs.loop import Loop
 
-__all__ = ["BalanceJudge", "FailureRules", "judge_plan", "judge_walk"]
+__all__ = ["BalanceJudge", "FailureRules", "in_single_support", "judge_plan", "judge_walk"]
 
 
 @dataclass(frozen=True)
@@ -217,7 +217,7 @@ class BalanceJudge(Observer):
                 slip = float(np.max(np.linalg.norm(xy - self._anchor[k], axis=1)))
                 self.max_slip = max(self.max_slip, slip)
         # ZMP tracking in the plan's single support.
-        if plan.phase_at(t).kind == "single" and np.all(np.isfinite(meas.zmp_in_world)):
+        if in_single_support(plan, t) and np.all(np.isfinite(meas.zmp_in_world)):
             err = meas.zmp_in_world - out.pattern.zmp_ref_in_world
             self._zmp_sq += float(err @ err)
             self._zmp_n += 1
@@ -313,6 +313,15 @@ class BalanceJudge(Observer):
         out["failure_reason"] = "; ".join(reasons) if reasons else None
         out["failure_rules"] = asdict(r)
         return out
+
+
+def in_single_support(plan: Any, t: float) -> bool:
+    """Whether the plan has one foot in the air at tick ``t`` [s]: t in [lift-off, landing).
+
+    Judged at t + 1 ns, so that a tick at a planned lift-off or landing is in or out the
+    same way at every step, not by the rounding of the plan's sums of durations.
+    """
+    return plan.phase_at(t + 1e-9).kind == "single"
 
 
 def _planned_step(plan: Any, side: str, t: float) -> Any:
