@@ -165,3 +165,25 @@ def test_a_reach_margin_that_leaves_no_sole_is_refused():
         StepAdjustment(get_robot("kairo").sole, OMEGA, StepAdjustmentParams(reach_margin=0.1))
     with pytest.raises(ConfigError, match="reach_margin"):
         StepAdjustmentParams(reach_margin=-0.01)
+
+
+def test_a_stop_row_says_how_often_the_push_recovery_moved_its_steps():
+    """G1's map3d stop commanded at the lift-off of step 4: the stop's own DCM error passes
+    three quarters of the reach, and the option moves a step (docs/balance.md, "Push
+    recovery by stepping"). Its row says so; without the option it says 0."""
+    from pathlib import Path
+
+    from hrpstop.runs.spec import StopTrigger, TrialSpec
+    from hrpstop.runs.trial import run_trial
+
+    g1 = str(Path(__file__).resolve().parents[1] / "models" / "g1" / "g1.toml")
+
+    def row(on: bool) -> dict:
+        spec = TrialSpec(
+            robot=g1, n_steps=8, method="map3d", trigger=StopTrigger(tc=0.0, step=4),
+            controller=WalkingConfig(step_adjustment=on),
+        )  # fmt: skip
+        return run_trial(spec, []).result.to_row()
+
+    assert row(True)["steps_moved"] >= 1
+    assert row(False)["steps_moved"] == 0

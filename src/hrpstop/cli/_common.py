@@ -96,8 +96,8 @@ def add_controller_switches(p: Any) -> None:
         p,
         "--step-adjustment",
         "push recovery by stepping: a DCM error beyond the ankle's reach in single support "
-        "moves the swinging step to where the DCM will be and lands it sooner (default: off; "
-        "docs/balance.md)",
+        "moves the swinging step to where the DCM will be and lands it sooner (default: on; "
+        "--no-step-adjustment: the steps as planned; docs/balance.md)",
     )
 
 

@@ -170,7 +170,7 @@ def _run_cycle(args: argparse.Namespace) -> int:
         for m, s in summary["methods"].items():
             print(
                 f"{m:12s} trials {s['trials']:4d}  failed {s['failures']:3d}  "
-                f"falls {s['falls']:3d}  "
+                f"falls {s['falls']:3d}  moved {len(s['moved_times']):3d}  "
                 f"travel mean {s['travel_mean']:+.3f} m  min {s['travel_min']:+.3f} m"
             )
         print(f"wall {summary['wall_s']:.1f} s, {summary['trials_per_s']:.2f} trials/s; {files}")

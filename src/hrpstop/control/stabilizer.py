@@ -210,6 +210,45 @@ class Stabilizer:
         back, front = -self.sole.ankle_to_heel + margin, self.sole.ankle_to_toe - margin
         return back, front, 0.5 * self.sole.width - margin
 
+    def distribute(
+        self, p_x: float, p_y: float, feet_xy_yaw: dict[str, np.ndarray], loaded: dict[str, bool]
+    ) -> tuple[dict[str, float], dict[str, np.ndarray], np.ndarray, dict[str, np.ndarray]]:
+        """The wrench distribution of a desired ZMP (p_x, p_y) [m] over the loaded feet.
+
+        Each foot's CoP is the ZMP clipped into its sole ``cop_margin`` inside the edges;
+        in double support the vertical-force split puts the combined CoP closest to the
+        ZMP on the segment between them, each foot keeping at least ``min_share``.
+
+        Returns:
+            Each foot's share of the vertical force, its CoP (world) [m], the combined
+            CoP [m], and each foot's world-to-sole rotation (2-D).
+        """
+        g = self.gains
+        both = loaded["left"] and loaded["right"]
+        back, front, half = self._sole_box(g.cop_margin)
+        rot_t, cops = {}, {}
+        for side in SIDES:
+            x, y, yaw = np.asarray(feet_xy_yaw[side], dtype=float).tolist()
+            c, s_ = math.cos(yaw), math.sin(yaw)
+            rot_t[side] = np.array([[c, s_], [-s_, c]])  # world -> sole (2-D)
+            local_x, local_y = (rot_t[side] @ np.array([p_x - x, p_y - y])).tolist()
+            local = np.array([min(max(local_x, back), front), min(max(local_y, -half), half)])
+            cops[side] = np.array([x, y]) + rot_t[side].T @ local
+        if both:
+            seg = cops["right"] - cops["left"]
+            alpha = float(
+                np.dot(np.array([p_x, p_y]) - cops["left"], seg) / max(np.dot(seg, seg), 1e-9)
+            )  # share of the right foot
+            alpha = min(max(alpha, 0.0), 1.0)
+            alpha = min(max(alpha, g.min_share), 1.0 - g.min_share)
+            (left_x, left_y), (seg_x, seg_y) = cops["left"].tolist(), seg.tolist()
+            p_d = np.array([left_x + alpha * seg_x, left_y + alpha * seg_y])
+        else:
+            alpha = 0.0 if loaded["left"] else 1.0
+            support = "left" if loaded["left"] else "right"
+            p_d = cops[support] if (loaded["left"] or loaded["right"]) else np.array([p_x, p_y])
+        return {"left": 1.0 - alpha, "right": alpha}, cops, p_d, rot_t
+
     def update(
         self,
         meas: Measurement,
@@ -259,30 +298,8 @@ class Stabilizer:
         p_y = zmp_y + g.dcm * ((com_y + vel_y / omega) - (ref_y + ref_vy / omega))
         # 2. Wrench distribution: each loaded foot's desired CoP inside its sole, and the
         # vertical-force split that brings the combined CoP closest to p_d.
-        back, front, half = self._sole_box(g.cop_margin)
-        rot_t, cops = {}, {}
-        for side in SIDES:
-            x, y, yaw = np.asarray(feet_xy_yaw[side], dtype=float).tolist()
-            c, s_ = math.cos(yaw), math.sin(yaw)
-            rot_t[side] = np.array([[c, s_], [-s_, c]])  # world -> sole (2-D)
-            local_x, local_y = (rot_t[side] @ np.array([p_x - x, p_y - y])).tolist()
-            local = np.array([min(max(local_x, back), front), min(max(local_y, -half), half)])
-            cops[side] = np.array([x, y]) + rot_t[side].T @ local
-        if both:
-            seg = cops["right"] - cops["left"]
-            alpha = float(
-                np.dot(np.array([p_x, p_y]) - cops["left"], seg) / max(np.dot(seg, seg), 1e-9)
-            )  # share of the right foot
-            alpha = min(max(alpha, 0.0), 1.0)
-            alpha = min(max(alpha, g.min_share), 1.0 - g.min_share)
-            (left_x, left_y), (seg_x, seg_y) = cops["left"].tolist(), seg.tolist()
-            p_d = np.array([left_x + alpha * seg_x, left_y + alpha * seg_y])
-        else:
-            alpha = 0.0 if loaded["left"] else 1.0
-            support = "left" if loaded["left"] else "right"
-            p_d = cops[support] if (loaded["left"] or loaded["right"]) else np.array([p_x, p_y])
+        share, cops, p_d, rot_t = self.distribute(p_x, p_y, feet_xy_yaw, loaded)
         self.desired_zmp = p_d
-        share = {"left": 1.0 - alpha, "right": alpha}
         # The desired vertical-force share of each foot (none when nothing is loaded).
         any_loaded = loaded["left"] or loaded["right"]
         self.desired_share = share if any_loaded else {s: 0.0 for s in SIDES}

@@ -133,7 +133,7 @@ class WalkingController:
                 ankle_stiffness=ankle_stiffness(robot, model),
             )
         self.step_adjustment = None
-        if self.config.step_adjustment and self.stabilizer is not None:
+        if self.config.step_adjustment_on:
             from hrpstop.control.step_adjustment import StepAdjustment
 
             self.step_adjustment = StepAdjustment(

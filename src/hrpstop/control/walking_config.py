@@ -20,6 +20,7 @@ from hrpstop.pattern.preview import PreviewParams
 from hrpstop.robots.description import RobotDescription
 
 __all__ = [
+    "BEFORE_THE_FIELD",
     "DEFLECTION_MODES",
     "WalkingConfig",
     "ankle_stiffness",
@@ -73,9 +74,12 @@ class WalkingConfig:
     ramp_feedforward: bool = True
     # Push recovery by stepping (control.step_adjustment): in single support, a DCM error
     # beyond the ankle's reach moves the swinging step (and lands it sooner) to where the
-    # DCM will be, then the robot stops. Off by default: measured on the walks, two stop
-    # sweeps and the Monte Carlo, not yet on every sweep (docs/balance.md).
-    step_adjustment: bool = False
+    # DCM will be, then the robot stops. On by default since 2026-12-21: it moves no step
+    # in kairo's and TALOS's undisturbed walks and stop sweeps, and it cuts the falls
+    # under pushes (docs/balance.md, "Push recovery by stepping"); every stop row says
+    # how often it moved a step (steps_moved). None (the default): on whenever the
+    # stabilizer is, whose DCM it reads; True: on (it needs the stabilizer); False: off.
+    step_adjustment: bool | None = None
     step_adjustment_params: object | None = None  # StepAdjustmentParams; None: defaults
 
     def __post_init__(self) -> None:
@@ -90,7 +94,7 @@ class WalkingConfig:
             raise ConfigError(
                 f"deflection={self.deflection!r}; valid: False, True, {list(DEFLECTION_MODES)}"
             )
-        if self.step_adjustment and not self.stabilizer:
+        if self.step_adjustment is True and not self.stabilizer:
             raise ConfigError(
                 "step_adjustment=True measures the DCM with the stabilizer's CoM velocity and "
                 "its CoP margin; it needs stabilizer=True"
@@ -100,6 +104,11 @@ class WalkingConfig:
                 "deflection='planned' takes its loads from the stabilizer's force split; "
                 "it needs stabilizer=True (or use deflection='measured')"
             )
+
+    @property
+    def step_adjustment_on(self) -> bool:
+        """Whether the push recovery by stepping runs (see :attr:`step_adjustment`)."""
+        return self.stabilizer if self.step_adjustment is None else self.step_adjustment
 
     @property
     def deflection_mode(self) -> str:
@@ -122,24 +131,33 @@ class WalkingConfig:
         return PreviewParams(com_height=cart_table_height(robot))
 
 
+#: The ``repr`` of the value that gives the behaviour from before a field existed, for
+#: the fields whose default has changed since (a file that lacks the field was made so).
+BEFORE_THE_FIELD = {
+    "step_adjustment": "False",  # on by default since 2026-12-21
+}
+
+
 def config_matches(stored: str, config: WalkingConfig) -> bool:
     """Whether ``stored``, an older file's ``repr`` of a WalkingConfig, is ``config``.
 
     Every field the text has must be ``config``'s (by ``repr``); a field the text lacks
-    was added later, with a default that keeps the old behaviour, so ``config`` must
-    have that default. (The study keys use the full ``repr``, which also changes when a
-    field is added: a key may change without the behaviour changing, never the
+    was added later, and ``config`` must have the value that keeps the behaviour from
+    before it existed: its default, or, for a field whose default changed since, the one
+    in :data:`BEFORE_THE_FIELD`. (The study keys use the full ``repr``, which also changes
+    when a field is added: a key may change without the behaviour changing, never the
     converse.)
     """
     fields = {f.name: f for f in dataclasses.fields(WalkingConfig)}
+    before = {n: BEFORE_THE_FIELD.get(n, repr(f.default)) for n, f in fields.items()}
     have = dict(_repr_fields(stored))
     if set(have) - set(fields):
         return False
     return all(
         have[name] == repr(getattr(config, name))
         if name in have
-        else repr(getattr(config, name)) == repr(f.default)
-        for name, f in fields.items()
+        else repr(getattr(config, name)) == before[name]
+        for name in fields
     )
 
 

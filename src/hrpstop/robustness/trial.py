@@ -71,7 +71,7 @@ _RESULT_KEYS = (
     "fall_reason", "failed", "failure_reason", "at_rest", "com_travel_after_command",
     "time_to_rest", "max_zmp_error", "min_support_margin", "edge_time", "max_foot_tilt",
     "max_slip", "zmp_error_rms", "touchdown_error", "steps_after_command", "push_applied",
-    "swing_yield_time",
+    "swing_yield_time", "steps_moved",
 )  # fmt: skip
 
 

@@ -66,6 +66,8 @@ class StopMetrics:
             support polygon [m] (negative: outside).
         at_rest: The run ended at rest (not by a fall or a timeout).
         duration: Simulated time of the run after the command [s].
+        steps_moved: Moves of a step by the push recovery (``WalkingConfig.step_adjustment``)
+            from the command on: the stop's steps are then not all the method's.
     """
 
     fell: bool
@@ -80,6 +82,7 @@ class StopMetrics:
     min_support_margin: float
     at_rest: bool
     duration: float
+    steps_moved: int = 0
 
 
 @dataclass
@@ -253,4 +256,12 @@ def _metrics(
         min_support_margin=float(np.nanmin(margin)) if np.any(np.isfinite(margin)) else nan,
         at_rest=at_rest,
         duration=float(ended),
+        steps_moved=_steps_moved(session, outcome.time),
     )
+
+
+def _steps_moved(session: Session, command_time: float) -> int:
+    """The push recovery's moves of a step at or after ``command_time`` [s]."""
+    adjuster = session.controller.step_adjustment
+    moves = [] if adjuster is None else adjuster.adjustments
+    return sum(1 for a in moves if a.time >= command_time - 1e-9)

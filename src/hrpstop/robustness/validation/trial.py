@@ -27,7 +27,7 @@ _LOCAL = threading.local()
 RESULT_KEYS = (
     "rule", "landing_soon", "speed_ratio", "fell", "fall_reason", "failed", "failure_reason",
     "at_rest", "time_to_rest", "max_zmp_error", "min_support_margin", "edge_time",
-    "max_foot_tilt", "max_slip", "zmp_error_rms", "touchdown_error",
+    "max_foot_tilt", "max_slip", "zmp_error_rms", "touchdown_error", "steps_moved",
 )  # fmt: skip
 
 
