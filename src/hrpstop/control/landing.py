@@ -289,10 +289,11 @@ class TouchdownTiming:
                 self._swing[side] = (t0, t1)
                 return self._held[side] - z_base, -rate_base
             before = self._offset_of(side)
-            if last is not None and last[0] == t0 and last[1] != t1 and last[1] > t - 1e-9:
+            retimed = last is not None and last[0] == t0 and last[1] != t1 and last[1] > t - 1e-9
+            if retimed:
                 self._retimed[side] = True
             z, rate = self._in_swing(side, t, t0, t1)
-            if last is not None and last[0] == t0 and last[1] != t1 and last[1] > t - 1e-9:
+            if retimed:
                 # Re-timed in mid-air (a stop): the profile of the new landing time
                 # starts from where the old one was, the gap fading out by the landing.
                 old, _ = self._in_swing(side, t, t0, last[1], before)

@@ -14,6 +14,7 @@ velocity stay continuous at the switch.
 from __future__ import annotations
 
 import bisect
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -207,6 +208,11 @@ class FootTrajectory:
         while i > 0 and not isinstance(self._segments[i - 1], Stance):
             i -= 1
         return self._segments[i].t0, t1
+
+    def distance_to_landing(self, t1: float, xy: np.ndarray) -> float:
+        """Horizontal distance [m] from ``xy`` [m] to where the foot lands at ``t1`` [s]."""
+        land = self.sample(t1 + 1e-9)[0]
+        return math.hypot(float(xy[0] - land[0]), float(xy[1] - land[1]))
 
     def is_swinging(self, t: float) -> bool:
         """Whether the foot is off its rest pose at ``t``."""

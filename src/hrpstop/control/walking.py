@@ -11,7 +11,6 @@ cubic spline that keeps its position and velocity continuous.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -254,20 +253,12 @@ class WalkingController:
                 if swing is not None:
                     base, base_rate = sampled[side]  # the swing's own height, not corrected
                     in_contact = bool(self.contact.state[SIDES.index(side)])
-                    travel = 0.0  # [m] horizontal distance of the target to its landing
-                    if in_contact and t < swing[1]:
-                        land = traj.sample(swing[1] + 1e-9)[0]
-                        travel = math.hypot(float(base[0] - land[0]), float(base[1] - land[1]))
+                    near = in_contact and t < swing[1]  # the hold asks how far it has to go
+                    travel = traj.distance_to_landing(swing[1], base) if near else 0.0  # [m]
                     dz, dz_rate = self.touchdown.delta_z(
-                        side,
-                        t,
-                        swing[0],
-                        swing[1],
-                        in_contact,
-                        float(base[2]),
-                        float(base_rate[2]),
-                        travel,
-                    )
+                        side, t, swing[0], swing[1], in_contact, float(base[2]),
+                        float(base_rate[2]), travel,
+                    )  # fmt: skip
                     if dz or dz_rate:
                         pose, rate = pose.copy(), rate.copy()
                         pose[2] += dz
