@@ -99,6 +99,13 @@ def add_controller_switches(p: Any) -> None:
         "moves the swinging step to where the DCM will be and lands it sooner (default: on; "
         "--no-step-adjustment: the steps as planned; docs/balance.md)",
     )
+    _add_switch(
+        p,
+        "--hip-strategy",
+        "the hip strategy: the DCM feedback's ZMP beyond the standing sole becomes a rate "
+        "of the centroidal angular momentum the whole-body IK turns the upper body for "
+        "(default: off; docs/balance.md)",
+    )
 
 
 def _add_switch(p: Any, flag: str, text: str) -> None:
@@ -112,7 +119,7 @@ def walking_config_from(args: Any, **fields: Any) -> Any:
     """The WalkingConfig of the controller options (IK choice, feed-forwards, deflection)."""
     from hrpstop.control.walking_config import WalkingConfig
 
-    for name in ("momentum_feedforward", "ramp_feedforward", "step_adjustment"):
+    for name in ("momentum_feedforward", "ramp_feedforward", "step_adjustment", "hip_strategy"):
         if getattr(args, name, None) is not None:
             fields[name] = getattr(args, name)
     mode = getattr(args, "deflection", None)

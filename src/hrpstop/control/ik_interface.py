@@ -139,6 +139,10 @@ class WholeBodyTargets:
     # Reference centroidal angular momentum L about the CoM, world frame (3,) [N m s];
     # None means 0.
     angular_momentum_in_world: np.ndarray | None = None
+    # [1] on L / M this tick instead of the gains' (None: IkGains decides, L free or not);
+    # the hip strategy's request (hrpstop.control.hip_strategy).
+    angular_momentum_weight: float | None = None
+    waist_weight: float | None = None  # [1] this tick instead of IkGains.waist_weight
 
 
 @dataclass(frozen=True)

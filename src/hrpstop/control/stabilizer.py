@@ -197,6 +197,8 @@ class Stabilizer:
         self._last_com: tuple[float, float] | None = None  # (x, y) [m]
         self.com_velocity = np.zeros(2)  # filtered measured CoM velocity [m/s]
         self.desired_zmp = np.zeros(2)
+        self.dcm_zmp = (0.0, 0.0)  # the DCM feedback's ZMP before the soles bound it [m]
+        self.loaded = {"left": True, "right": True}  # the feet the distribution loaded
         # The force-difference loop's low-passed vertical forces (left - right, sum) [N].
         self._force_diff, self._force_total = 0.0, self.weight
         self.desired_share = {"left": 0.5, "right": 0.5}  # [1] of the vertical force, per foot
@@ -300,6 +302,8 @@ class Stabilizer:
         # vertical-force split that brings the combined CoP closest to p_d.
         share, cops, p_d, rot_t = self.distribute(p_x, p_y, feet_xy_yaw, loaded)
         self.desired_zmp = p_d
+        self.dcm_zmp = (p_x, p_y)  # before the soles bound it (the hip strategy's input)
+        self.loaded = loaded
         # The desired vertical-force share of each foot (none when nothing is loaded).
         any_loaded = loaded["left"] or loaded["right"]
         self.desired_share = share if any_loaded else {s: 0.0 for s in SIDES}

@@ -5,14 +5,32 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 
 from hrpstop.control.swing import CubicSegment, pose4
 from hrpstop.pattern.gait import FootstepPlan
+from hrpstop.robots.description import RobotDescription
 
 if TYPE_CHECKING:
     from hrpstop.control.walking import WalkingController
 
-__all__ = ["replan_speed_ratio"]
+__all__ = ["leg_columns", "replan_speed_ratio"]
+
+
+def leg_columns(
+    robot: RobotDescription, model: pin.Model
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Each leg's velocity columns in ``model`` and their joints' velocity limits [rad/s]."""
+    vel = dict(zip(robot.joint_names, robot.velocity_limits, strict=True))
+    out = {}
+    for foot in robot.feet:
+        joint = model.frames[model.getFrameId(foot.sole_site)].parentJoint
+        chain = [j for j in model.supports[joint] if j > 1]  # skip universe and base
+        out[foot.side] = (
+            np.array([model.joints[j].idx_v for j in chain]),
+            np.array([vel[model.names[j]] for j in chain]),
+        )
+    return out
 
 
 def replan_speed_ratio(

@@ -21,6 +21,7 @@ from hrpstop.control.cart_limit import CartZmpLimit
 from hrpstop.control.contact import ContactHysteresis
 from hrpstop.control.deflection import DeflectionCompensation, observe_tick_loads
 from hrpstop.control.estimation import KinematicInertialEstimator
+from hrpstop.control.hip_strategy import hip_strategy_of
 from hrpstop.control.ik_interface import (
     FootTarget,
     IkGains,
@@ -32,6 +33,7 @@ from hrpstop.control.landing import LandingCompensation, TouchdownTiming
 from hrpstop.control.stabilizer import Stabilizer, base_roll_pitch, stabilizer_gains_for
 from hrpstop.control.swing import CubicSegment, FootTrajectory
 from hrpstop.control.swing import pose4 as _pose4
+from hrpstop.control.swing_speed import leg_columns, replan_speed_ratio
 from hrpstop.control.walking_config import (
     WalkingConfig,
     ankle_stiffness,
@@ -140,6 +142,7 @@ class WalkingController:
                 self.gains.params.omega,
                 self.config.step_adjustment_params,  # type: ignore[arg-type]
             )
+        self.hip = hip_strategy_of(self.config, robot, model, self.ik.q, self.ik.gains.solver)
         margin = None if self.stabilizer is None else self.stabilizer.gains.cart_zmp_margin
         self.cart_limit = None if margin is None else CartZmpLimit(robot.sole, margin)
         self._corrections: dict = {}
@@ -160,15 +163,7 @@ class WalkingController:
         if self.config.deflection_mode != "off":
             self.deflection = DeflectionCompensation.for_robot(robot, model, self.dt, self.ik.data)
         self._last_out: TickOutput | None = None
-        self._leg_columns = {}
-        vel = dict(zip(robot.joint_names, robot.velocity_limits, strict=True))
-        for foot in robot.feet:
-            joint = model.frames[model.getFrameId(foot.sole_site)].parentJoint
-            chain = [j for j in model.supports[joint] if j > 1]  # skip universe and base
-            self._leg_columns[foot.side] = (
-                np.array([model.joints[j].idx_v for j in chain]),
-                np.array([vel[model.names[j]] for j in chain]),
-            )
+        self._leg_columns = leg_columns(robot, model)  # for replan_speed_ratio
 
     # ---- plan ------------------------------------------------------------------------------
     def _add_swings(self, plan: FootstepPlan, after: float) -> None:
@@ -218,8 +213,6 @@ class WalkingController:
 
         See :func:`hrpstop.control.swing_speed.replan_speed_ratio`.
         """
-        from hrpstop.control.swing_speed import replan_speed_ratio
-
         return replan_speed_ratio(self, plan, n_samples)
 
     def phase(self) -> Phase:
@@ -279,6 +272,8 @@ class WalkingController:
         np.add(sample.com_velocity_in_world, dc_rate, out=com_vel[:2])
         yaw = 0.5 * (feet["left"].pose_xyz_yaw[3] + feet["right"].pose_xyz_yaw[3])
         targets = WholeBodyTargets(com, com_vel, feet, yaw)
+        if self.hip is not None:
+            targets = self.hip.ik_targets(targets)
         result = self.ik.solve(targets, self.dt)
         if self.deflection is not None:
             offsets = self.deflection.offsets(result.q)
@@ -329,7 +324,10 @@ class WalkingController:
             self.touchdown.observe(self._last_out.time, dict(zip(SIDES, events, strict=True)),
                                    self.feet, self._swing_z)  # fmt: skip
         if self.landing is not None and meas.base_orientation_in_world is not None:
-            self.landing.observe(base_roll_pitch(meas.base_orientation_in_world))
+            lean = base_roll_pitch(meas.base_orientation_in_world)
+            if self.hip is not None:  # less the lean the hip strategy asks for
+                lean = lean - self.hip.asked_tilt(self.ik.q)
+            self.landing.observe(lean)
         if self.deflection is not None and self.config.deflection_mode == "measured":
             self._observe_deflection_loads(meas)
         if self.stabilizer is None or self._last_out is None:
@@ -348,6 +346,8 @@ class WalkingController:
             {s: out.feet[s].pose_xyz_yaw[[0, 1, 3]] for s in self.feet},  # sampled this tick
             swinging,
         )
+        if self.hip is not None:
+            self.hip.observe(self.stabilizer, out.feet, self.ik.q)
         if self.deflection is not None and self.config.deflection_mode == "planned":
             self._observe_deflection_loads(meas)
         if self.step_adjustment is not None:

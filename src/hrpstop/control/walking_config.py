@@ -81,6 +81,13 @@ class WalkingConfig:
     # stabilizer is, whose DCM it reads; True: on (it needs the stabilizer); False: off.
     step_adjustment: bool | None = None
     step_adjustment_params: object | None = None  # StepAdjustmentParams; None: defaults
+    # The hip strategy (control.hip_strategy): in single support, the part of the DCM
+    # feedback's ZMP beyond the standing sole is asked of the whole-body IK as a rate of
+    # the centroidal angular momentum (the upper body turns about the hips, its tilt
+    # bounded). Off by default: measured in docs/balance.md, it changes no fall of the
+    # push grid with the push recovery by stepping on. Needs the stabilizer and the QP IK.
+    hip_strategy: bool = False
+    hip_strategy_params: object | None = None  # HipStrategyParams; None: defaults
 
     def __post_init__(self) -> None:
         check_positive("lift_height", self.lift_height)
@@ -98,6 +105,11 @@ class WalkingConfig:
             raise ConfigError(
                 "step_adjustment=True measures the DCM with the stabilizer's CoM velocity and "
                 "its CoP margin; it needs stabilizer=True"
+            )
+        if self.hip_strategy and not self.stabilizer:
+            raise ConfigError(
+                "hip_strategy=True serves the stabilizer's DCM feedback beyond the sole; "
+                "it needs stabilizer=True"
             )
         if self.deflection_mode == "planned" and not self.stabilizer:
             raise ConfigError(

@@ -277,16 +277,22 @@ class WholeBodyIK:
         # Momentum rows (P/M, L/M) = A_G v / M, weighted by S; then the waist rows.
         rows = self._rows  # (9, nv), reused
         r = self._rows_rhs  # (9,)
-        np.multiply(self._momentum_w_col, self.data.Ag, out=rows[:6])
+        w_col, w_mass = self._momentum_w_col, self._momentum_w_mass
+        if targets.angular_momentum_weight is not None:
+            w_mass = w_mass.copy()
+            w_mass[3:] = np.asarray(g.momentum_selection[3:]) * targets.angular_momentum_weight
+            w_col = (w_mass / self.mass)[:, None]
+        np.multiply(w_col, self.data.Ag, out=rows[:6])
         r[:3] = targets.com_velocity_in_world + g.com * (targets.com_in_world - self.data.com[0])
         if targets.angular_momentum_in_world is None:
             r[3:6] = 0.0
         else:
             r[3:6] = np.asarray(targets.angular_momentum_in_world, dtype=float) / self.mass
-        r[:6] *= self._momentum_w_mass
+        r[:6] *= w_mass
         j_base, b_base = self._waist_task(targets)
-        np.multiply(g.waist_weight, j_base, out=rows[6:])
-        np.multiply(g.waist_weight, b_base, out=r[6:])
+        ww = g.waist_weight if targets.waist_weight is None else targets.waist_weight
+        np.multiply(ww, j_base, out=rows[6:])
+        np.multiply(ww, b_base, out=r[6:])
         H = rows.T @ rows  # (nv, nv)
         H[self._diag, self._diag] += self._h_diag  # damping + diagonal posture rows
         c = -(rows.T @ r)  # (nv,)

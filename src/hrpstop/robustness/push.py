@@ -16,6 +16,8 @@ CoP inside it only while 8 I is below the weight times the CoP's reach (kairo:
 sideways the CoP sits on the sole's edge for the whole push.
 
     python -m hrpstop.robustness.push --robot kairo --robot talos --out docs/data/push_recovery
+    python -m hrpstop.robustness.push --robot kairo --robot talos --hip-strategy \
+        --out docs/data/push_recovery_hip
     MUJOCO_GL=egl python -m hrpstop.robustness.push --film docs/figures/push_recovery_kairo.png
 """
 
@@ -47,6 +49,7 @@ def push_walk(
     n_steps: int = 6,
     step_adjustment: bool = False,
     observers: list[Any] | None = None,
+    hip_strategy: bool = False,
 ) -> dict[str, Any]:
     """Walk ``n_steps``, push the waist at ``phase`` of step ``step``'s single support.
 
@@ -59,6 +62,7 @@ def push_walk(
         n_steps: Full-length steps of the walk.
         step_adjustment: The controller's push recovery by stepping.
         observers: More observers of the run (e.g. a trace).
+        hip_strategy: The controller's hip strategy (:mod:`hrpstop.control.hip_strategy`).
 
     Returns the judge's figures, ``fell`` and the step moves (time [s], step, offset [m],
     landing made sooner by [s]).
@@ -81,7 +85,7 @@ def push_walk(
     s = plan.steps[step]
     t_push = s.liftoff_time + phase * (s.landing_time - s.liftoff_time)
     push = Disturbance(push=impulse, push_dir=math.radians(direction), push_time=t_push)
-    config = WalkingConfig(step_adjustment=step_adjustment)
+    config = WalkingConfig(step_adjustment=step_adjustment, hip_strategy=hip_strategy)
     session = Session(desc, plan, config, disturbance=push)
     judge, fall = BalanceJudge(), FallJudge()
     after = judge.rules.rest_delay + 2 * session.dt
@@ -98,6 +102,7 @@ def push_walk(
         "phase": phase,
         "push_time": t_push,
         "step_adjustment": step_adjustment,
+        "hip_strategy": hip_strategy,
         **{k: summary[k] for k in _JUDGED if k != "fell"},
         "fell": bool(fall.fell),
         "moves": [
@@ -113,16 +118,19 @@ def push_walk(
 
 
 def _row(args: tuple) -> dict[str, Any]:
-    robot, impulse, direction, adjust = args
-    return push_walk(robot, impulse, direction, step_adjustment=adjust)
+    robot, impulse, direction, adjust, hip = args
+    return push_walk(robot, impulse, direction, step_adjustment=adjust, hip_strategy=hip)
 
 
 def push_grid(
-    robots: list[str], impulses: dict[str, list[float]], workers: int = 2
+    robots: list[str],
+    impulses: dict[str, list[float]],
+    workers: int = 2,
+    hip_strategy: bool = False,
 ) -> list[dict[str, Any]]:
     """Every robot x direction x impulse, with the push recovery off and on."""
     jobs = [
-        (robot, impulse, DIRECTIONS[name], adjust)
+        (robot, impulse, DIRECTIONS[name], adjust, hip_strategy)
         for robot in robots
         for name, values in impulses.items()
         for impulse in values
@@ -138,6 +146,8 @@ def _table(rows: list[dict[str, Any]]) -> str:
         "| robot | push | recovery | fell | tilt [°] | edge [s] | slip [mm] | moves |",
         "|---|---|---|---|---|---|---|---|",
     ]
+    if any(r.get("hip_strategy") for r in rows):
+        lines.insert(0, "The hip strategy on in every run (`--hip-strategy`).\n")
     for r in rows:
         moves = "; ".join(
             f"{m['time']:.3f} s: step {m['step']} ({1e3 * m['offset'][0]:+.0f}, "
@@ -196,6 +206,10 @@ def main(argv: list[str] | None = None) -> int:
         "--scale", type=float, default=1.0,
         help="multiply every impulse (e.g. 0.5 for a robot of half kairo's 58 kg)",
     )  # fmt: skip
+    p.add_argument(
+        "--hip-strategy", action="store_true",
+        help="the controller's hip strategy on in every run (default: off; docs/balance.md)",
+    )  # fmt: skip
     args = p.parse_args(argv)
     if not (math.isfinite(args.scale) and args.scale > 0):
         p.error(f"--scale {args.scale}: valid: a positive number")
@@ -214,7 +228,7 @@ def main(argv: list[str] | None = None) -> int:
             "right": [10.0, 15.0, 20.0, 25.0],
         }
     impulses = {name: [args.scale * i for i in values] for name, values in impulses.items()}
-    rows = push_grid(args.robot or ["kairo"], impulses, args.workers)
+    rows = push_grid(args.robot or ["kairo"], impulses, args.workers, args.hip_strategy)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "push_recovery.json", json.dumps(rows, indent=1) + "\n")
