@@ -48,57 +48,85 @@ def test_the_excess_is_the_zmp_beyond_the_sole_in_world(kairo):
                                atol=1e-12)  # fmt: skip
 
 
+def test_only_an_edge_the_measured_zmp_is_on_counts(kairo):
+    """The ankle is saturated on an edge only while the measured ZMP is within 5 mm of it:
+    a desired ZMP beyond the outer edge with the CoP 24 mm inside asks nothing."""
+    hip = _hip(kairo)
+    half = 0.5 * kairo.sole.width
+    desired = _at(0.0, -half - 0.01)
+    inside = _at(0.0, -half + 0.024)
+    on_edge = _at(0.0, -half + 0.002)
+    np.testing.assert_array_equal(hip.excess(desired, FOOT, inside), [0.0, 0.0])
+    np.testing.assert_allclose(hip.excess(desired, FOOT, on_edge), [0.0, -0.01])
+    # The other edge does not count for this one.
+    np.testing.assert_array_equal(hip.excess(desired, FOOT, _at(0.0, half - 0.002)), [0.0, 0.0])
+    # No measured ZMP (a foot in the air): nothing.
+    np.testing.assert_array_equal(hip.excess(desired, FOOT, np.full(2, np.nan)), [0.0, 0.0])
+
+
 def test_a_zmp_beyond_the_outer_edge_asks_the_momentum_that_moves_the_cmp_out(kairo):
     """e_y < 0 (beyond the right edge): L_x grows (CMP_y = p_y - L̇_x / (m g) moves out);
     e_x > 0 (beyond the toe): L_y grows (CMP_x = p_x + L̇_y / (m g))."""
     hip = _hip(kairo)
     edge = 0.5 * kairo.sole.width
-    hip.update(_at(0.0, -edge - 0.01), FOOT, np.zeros(2))
+    hip.update(_at(0.0, -edge - 0.01), FOOT)
     assert hip.engaged
     # L̇_x = -m g e_y = 5.7 N m, under the 20 N m bound: one tick of it.
     np.testing.assert_allclose(hip.momentum_in_world, [DT * MASS * GRAVITY * 0.01, 0.0, 0.0])
     hip = _hip(kairo)
-    hip.update(_at(kairo.sole.ankle_to_toe + 0.1, 0.0), FOOT, np.zeros(2))
+    hip.update(_at(kairo.sole.ankle_to_toe + 0.1, 0.0), FOOT)
     np.testing.assert_allclose(hip.momentum_in_world, [0.0, DT * 20.0, 0.0])  # the rate bound
     for _ in range(200):
-        hip.update(_at(kairo.sole.ankle_to_toe + 0.1, 0.0), FOOT, np.zeros(2))
-    assert hip.momentum_in_world[1] == pytest.approx(3.0)  # the momentum bound [N m s]
+        hip.update(_at(kairo.sole.ankle_to_toe + 0.1, 0.0), FOOT)
+    # The travel bound: L braked back to 0 with the upper body turned 0.1 rad (I_y 3.4).
+    assert hip.momentum_in_world[1] == pytest.approx(0.0)
+    assert hip.travel[1] == pytest.approx(0.34, abs=0.01)  # [N m s²]
+    # A heavy upper body (100 kg m²) meets the momentum bound first [N m s].
+    heavy = HipStrategy(kairo.sole, MASS, (100.0, 100.0), DT)
+    for _ in range(200):
+        heavy.update(_at(kairo.sole.ankle_to_toe + 0.1, 0.0), FOOT)
+    assert heavy.momentum_in_world[1] == pytest.approx(3.0)
 
 
 def test_inside_the_sole_or_in_double_support_nothing_is_asked(kairo):
     hip = _hip(kairo)
-    hip.update(_at(0.05, 0.03), FOOT, np.zeros(2))
-    hip.update(_at(0.0, -0.5), None, np.zeros(2))  # both feet stand
+    hip.update(_at(0.05, 0.03), FOOT)
+    hip.update(_at(0.0, -0.5), None)  # both feet stand
     assert not hip.engaged
     np.testing.assert_array_equal(hip.momentum_in_world, np.zeros(3))
 
 
-def test_the_tilt_bound_brakes_the_momentum_before_it_is_reached(kairo):
-    """With the waist 0.09 rad over, L = 2 N m s would stop beyond 0.1 rad: it is braked
-    at the largest rate although the ZMP is still beyond the sole."""
+def test_the_travel_bound_brakes_the_momentum_before_it_is_reached(kairo):
+    """With the upper body turned 0.09 rad (H = 0.09 I), L = 2 N m s would stop beyond
+    0.1 rad: it is braked at the largest rate although the ZMP is still beyond the sole."""
     hip = _hip(kairo)
     hip.momentum_in_world = np.array([2.0, 0.0, 0.0])
+    hip.travel = np.array([0.09 * 4.0, 0.0])  # [N m s²], I_x = 4 kg m²
     hip.engaged = True
-    hip.update(_at(0.0, -0.2), FOOT, np.array([0.09, 0.0]))
+    hip.update(_at(0.0, -0.2), FOOT)
     assert hip.momentum_in_world[0] == pytest.approx(2.0 - DT * 20.0)
-    # Negative control: upright, the same L keeps growing.
+    # Negative control: not turned yet, the same L keeps growing.
     hip.momentum_in_world = np.array([2.0, 0.0, 0.0])
-    hip.update(_at(0.0, -0.2), FOOT, np.zeros(2))
+    hip.travel = np.zeros(2)
+    hip.update(_at(0.0, -0.2), FOOT)
     assert hip.momentum_in_world[0] > 2.0
+    assert hip.travel[0] == pytest.approx(DT * hip.momentum_in_world[0])  # H = ∫ L dt
 
 
-def test_back_upright_slowly_then_off(kairo):
+def test_the_travel_comes_back_slowly_then_it_lets_go(kairo):
     hip = _hip(kairo)
-    hip.update(_at(0.0, -0.1), FOOT, np.zeros(2))
-    start = hip.momentum_in_world[0]
-    tilt = np.array([0.05, 0.0])  # [rad] where the waist was left
-    hip.update(FOOT[:2], FOOT, tilt)
-    # Toward L = -I θ / T_ret, at most 2 N m per second.
-    assert hip.momentum_in_world[0] == pytest.approx(start - DT * 2.0)
-    assert hip.engaged  # until L and the tilt are back to nothing
+    hip.update(_at(0.0, -0.1), FOOT)
     hip.momentum_in_world = np.zeros(3)
-    hip.update(FOOT[:2], FOOT, np.zeros(2))
+    hip.travel = np.array([0.2, 0.0])  # where the upper body was left [N m s²]
+    hip.update(_at(0.0, 0.0), FOOT)
+    # Toward L = -H / T_ret, at most 5 N m per second.
+    assert hip.momentum_in_world[0] == pytest.approx(-DT * 5.0)
+    assert hip.engaged  # until the travel and L are back to nothing
+    hip.momentum_in_world = np.zeros(3)
+    hip.travel = np.array([0.001, 0.0])  # under 0.005 rad x 4 kg m²
+    hip.update(_at(0.0, 0.0), FOOT)
     assert not hip.engaged
+    np.testing.assert_array_equal(hip.travel, np.zeros(2))
 
 
 def test_the_ik_request_only_while_engaged(kairo):
@@ -108,7 +136,7 @@ def test_the_ik_request_only_while_engaged(kairo):
     }
     targets = WholeBodyTargets(np.zeros(3), np.zeros(3), feet)
     assert hip.ik_targets(targets) is targets
-    hip.update(_at(0.0, -0.1), FOOT, np.zeros(2))
+    hip.update(_at(0.0, -0.1), FOOT)
     asked = hip.ik_targets(targets)
     assert asked.angular_momentum_weight == hip.params.weight
     assert asked.waist_weight == hip.params.waist_weight

@@ -12,17 +12,21 @@ horizontal), this asks for
 
 bounded by :attr:`HipStrategyParams.max_rate`, integrated into a reference L bounded by
 :attr:`HipStrategyParams.max_momentum`. The angular momentum comes from turning the
-upper body about the hips (a flywheel with a stop): the waist's tilt θ in the IK's
-own configuration is bounded by :attr:`HipStrategyParams.max_tilt`, so on each axis L
-is braked at the largest rate as soon as the tilt it would reach in stopping,
-θ + L |L| / (2 I r_max), passes that bound (I: the upper body's inertia about the hip
-centre). Once p is back in the sole, the waist is brought upright at a low rate
-(:attr:`HipStrategyParams.return_time`, :attr:`HipStrategyParams.return_rate`), since
-bringing the body back is an L̇ the other way. While engaged the whole-body IK tracks
-the reference with the angular-momentum rows weighted by
-:attr:`HipStrategyParams.weight` and the waist's orientation task at
-:attr:`HipStrategyParams.waist_weight`; the rest of the time L is as the IK's gains say
-(free by default), so a walk whose desired ZMP stays in its soles is not changed by it.
+upper body (a flywheel with a stop). Its travel is the integral H = ∫ L dt of the
+reference, whatever joints the IK turns for it: H / I is the angle an upper body of
+inertia I about the hips (:func:`upper_body_inertia`) has turned. On each axis it is
+bounded by I θ_max (:attr:`HipStrategyParams.max_tilt`): L is braked at the largest
+rate as soon as the travel it would reach in stopping, H + L |L| / (2 r_max), passes
+that bound. Once p is back in the sole, the reference brings the travel back,
+L → −H / T_ret (:attr:`HipStrategyParams.return_time`), at a low rate
+(:attr:`HipStrategyParams.return_rate`, a CMP 9 mm off on kairo), since bringing the
+body back is an L̇ the other way; the strategy lets go once H and L are back to
+nothing. While engaged the whole-body IK tracks the reference with the
+angular-momentum rows weighted by :attr:`HipStrategyParams.weight` and the waist's
+orientation task at :attr:`HipStrategyParams.waist_weight` (with the waist held at
+its usual weight the IK finds a tenth of the lateral L in the arms: kairo has no chest
+roll); the rest of the time L is as the IK's gains say (free by default), so a walk
+whose desired ZMP stays in its soles is not changed by it.
 """
 
 from __future__ import annotations
@@ -58,16 +62,22 @@ class HipStrategyParams:
 
     max_rate: float = 20.0  # [N m], the largest |L̇| asked (a CMP 35 mm off on kairo)
     max_momentum: float = 3.0  # [N m s], the largest |L| asked
-    max_tilt: float = 0.1  # [rad], the waist's largest tilt (roll, pitch) in the IK
-    return_time: float = 0.5  # [s], time constant of the waist's return upright
-    return_rate: float = 2.0  # [N m], the largest |L̇| of the return
+    max_tilt: float = 0.1  # [rad], the largest travel H / I of the upper body
+    return_time: float = 0.3  # [s], time constant of the travel's return
+    return_rate: float = 5.0  # [N m], the largest |L̇| of the return
     weight: float = 300.0  # [1] on L / M [m²/s] in the IK while engaged
     waist_weight: float = 1.0  # [1] on the waist's rotation rate in the IK meanwhile
-    off_below: float = 1e-3  # [N m s] and [rad]: engaged while L or the tilt exceeds it
+    # [m] the ankle is saturated on an edge while the measured ZMP is this close to it (the
+    # judge's edge band): only then does a desired ZMP beyond that edge engage the strategy.
+    # A late stop's DCM feedback asks beyond the sole with the CoP 24 mm inside; there the
+    # L̇ only moved the CoP, onto the edge (kairo's map3d sweep: least margin -10.7 mm).
+    edge_band: float = 0.005
+    off_tilt: float = 0.005  # [rad] and ...
+    off_momentum: float = 0.05  # [N m s]: let go once the travel and L are below these
 
     def __post_init__(self) -> None:
         for key in ("max_rate", "max_momentum", "max_tilt", "return_time", "return_rate",
-                    "weight", "waist_weight", "off_below"):  # fmt: skip
+                    "weight", "waist_weight", "edge_band", "off_tilt", "off_momentum"):  # fmt: skip
             check_positive(key, getattr(self, key))
 
 
@@ -140,11 +150,21 @@ class HipStrategy:
         self.dt = dt
         self._box = (-sole.ankle_to_heel, sole.ankle_to_toe, 0.5 * sole.width)
         self.momentum_in_world = np.zeros(3)  # reference L about the CoM [N m s]
+        self.travel = np.zeros(2)  # H = ∫ L dt about world x, y [N m s²]
         self.excess_in_world = np.zeros(2)  # the desired ZMP beyond the sole [m]
         self.engaged = False  # the IK tracks the reference (and the waist gives way)
 
-    def excess(self, zmp_in_world: np.ndarray, foot_xy_yaw: np.ndarray) -> np.ndarray:
-        """How far ``zmp_in_world`` lies beyond the sole at ``foot_xy_yaw`` (world) [m]."""
+    def excess(
+        self,
+        zmp_in_world: np.ndarray,
+        foot_xy_yaw: np.ndarray,
+        measured_zmp_in_world: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """How far ``zmp_in_world`` lies beyond the sole at ``foot_xy_yaw`` (world) [m].
+
+        With ``measured_zmp_in_world``, only where the ankle is saturated: an edge counts
+        only while the measured ZMP is within :attr:`HipStrategyParams.edge_band` of it.
+        """
         x, y, yaw = (float(v) for v in foot_xy_yaw)
         c, s = math.cos(yaw), math.sin(yaw)
         dx, dy = float(zmp_in_world[0]) - x, float(zmp_in_world[1]) - y
@@ -152,10 +172,23 @@ class HipStrategy:
         back, front, half = self._box
         ex = local_x - min(max(local_x, back), front)
         ey = local_y - min(max(local_y, -half), half)
+        if measured_zmp_in_world is not None:
+            mx, my = float(measured_zmp_in_world[0]) - x, float(measured_zmp_in_world[1]) - y
+            if not (math.isfinite(mx) and math.isfinite(my)):
+                return np.zeros(2)
+            meas_x, meas_y = c * mx + s * my, -s * mx + c * my
+            band = self.params.edge_band
+            if not ((ex > 0 and meas_x > front - band) or (ex < 0 and meas_x < back + band)):
+                ex = 0.0
+            if not ((ey > 0 and meas_y > half - band) or (ey < 0 and meas_y < -half + band)):
+                ey = 0.0
         return np.array([c * ex - s * ey, s * ex + c * ey])
 
     def update(
-        self, zmp_in_world: np.ndarray, standing_xy_yaw: np.ndarray | None, tilt: np.ndarray
+        self,
+        zmp_in_world: np.ndarray,
+        standing_xy_yaw: np.ndarray | None,
+        measured_zmp_in_world: np.ndarray | None = None,
     ) -> None:
         """One tick.
 
@@ -163,32 +196,39 @@ class HipStrategy:
             zmp_in_world: The DCM feedback's desired ZMP (x, y) [m].
             standing_xy_yaw: The one standing foot's pose (x, y, yaw); None unless
                 exactly one foot carries the robot.
-            tilt: The waist's rotation about world x and y in the IK's configuration [rad].
+            measured_zmp_in_world: The F/T-measured ZMP (x, y) [m]: the strategy acts on an
+                edge only while it is there (None: on the desired ZMP alone).
         """
         p, dt = self.params, self.dt
-        e = np.zeros(2) if standing_xy_yaw is None else self.excess(zmp_in_world, standing_xy_yaw)
+        e = (
+            np.zeros(2)
+            if standing_xy_yaw is None
+            else self.excess(zmp_in_world, standing_xy_yaw, measured_zmp_in_world)
+        )
         self.excess_in_world = e
-        L = self.momentum_in_world.copy()
+        L, H = self.momentum_in_world.copy(), self.travel
         need = (-self.weight * float(e[1]), self.weight * float(e[0]))  # L̇ about x, y [N m]
         for k in range(2):
-            lk, theta, inertia = float(L[k]), float(tilt[k]), float(self.inertia[k])
+            lk, hk, h_max = float(L[k]), float(H[k]), float(self.inertia[k]) * p.max_tilt
             if need[k]:
                 rate = min(max(need[k], -p.max_rate), p.max_rate)
-            else:  # back upright, slowly
-                want = -inertia * theta / p.return_time
-                rate = min(max((want - lk) / dt, -p.return_rate), p.return_rate)
+            else:  # the travel back, slowly
+                rate = min(max((-hk / p.return_time - lk) / dt, -p.return_rate), p.return_rate)
             new = min(max(lk + dt * rate, -p.max_momentum), p.max_momentum)
-            stop = theta + new * abs(new) / (2.0 * inertia * p.max_rate)  # tilt where L is 0
-            if abs(stop) > p.max_tilt and stop * new > 0:  # brake instead, at the largest rate
+            stop = hk + new * abs(new) / (2.0 * p.max_rate)  # the travel where L is 0
+            if abs(stop) > h_max and stop * new > 0:  # brake instead, at the largest rate
                 brake = dt * p.max_rate
                 new = max(lk - brake, 0.0) if lk > 0 else min(lk + brake, 0.0)
             L[k] = new
-        self.momentum_in_world = L
-        # Engaged by a ZMP beyond the sole, and until L and the tilt are back to nothing.
-        settled = float(np.abs(L).max()) <= p.off_below and float(np.abs(tilt).max()) <= p.off_below
+            H[k] = hk + dt * new
+        # Engaged by a ZMP beyond the sole, and until the travel and L are back to nothing.
+        settled = bool(
+            np.all(np.abs(H) <= self.inertia * p.off_tilt) and np.abs(L).max() <= p.off_momentum
+        )
         self.engaged = bool(e.any() or (self.engaged and not settled))
         if not self.engaged:
-            self.momentum_in_world = np.zeros(3)
+            L, H = np.zeros(3), np.zeros(2)
+        self.momentum_in_world, self.travel = L, H
 
     @classmethod
     def for_robot(
@@ -209,19 +249,21 @@ class HipStrategy:
         inertia = upper_body_inertia(model, q, [f.sole_site for f in robot.feet])
         return cls(robot.sole, robot.mass, (inertia[0, 0], inertia[1, 1]), dt, params)
 
-    def observe(self, stabilizer: Stabilizer, feet: dict[str, FootTarget], q: np.ndarray) -> None:
+    def observe(
+        self, stabilizer: Stabilizer, feet: dict[str, FootTarget], measured_zmp: np.ndarray
+    ) -> None:
         """One tick, after the stabilizer's.
 
         Args:
             stabilizer: Its DCM feedback's ZMP and the feet it loaded, this tick.
             feet: This tick's feet targets.
-            q: The IK's configuration (its waist's tilt).
+            measured_zmp: The F/T-measured ZMP (x, y) in world [m].
         """
         loaded = stabilizer.loaded
         standing = None
         if loaded["left"] != loaded["right"]:
             standing = feet["left" if loaded["left"] else "right"].pose_xyz_yaw[[0, 1, 3]]
-        self.update(np.asarray(stabilizer.dcm_zmp), standing, waist_tilt(q))
+        self.update(np.asarray(stabilizer.dcm_zmp), standing, measured_zmp)
 
     def ik_targets(self, targets: WholeBodyTargets) -> WholeBodyTargets:
         """``targets`` with this tick's request while engaged; unchanged otherwise.

@@ -347,7 +347,7 @@ class WalkingController:
             swinging,
         )
         if self.hip is not None:
-            self.hip.observe(self.stabilizer, out.feet, self.ik.q)
+            self.hip.observe(self.stabilizer, out.feet, meas.zmp_in_world)
         if self.deflection is not None and self.config.deflection_mode == "planned":
             self._observe_deflection_loads(meas)
         if self.step_adjustment is not None:
