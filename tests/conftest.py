@@ -39,3 +39,24 @@ def stop_row(
 
         observers.append(RerunObserver(rrd))
     return run_trial(spec, observers).result.to_row()
+
+
+def standing_ik(robot, model, gains=None, dt=0.005):
+    """A whole-body IK converged to standing on its current feet, and those targets."""
+    import numpy as np
+
+    from hrpstop.control.ik_interface import FootTarget, WholeBodyTargets
+    from hrpstop.control.walking_config import half_sitting_configuration
+    from hrpstop.control.wholebody import WholeBodyIK
+
+    ik = WholeBodyIK(robot, model, half_sitting_configuration(robot, model), gains)
+    ik.update()
+    feet = {}
+    for side in ("left", "right"):
+        pose = ik.foot_pose(side)
+        yaw = float(np.arctan2(pose.rotation[1, 0], pose.rotation[0, 0]))
+        feet[side] = FootTarget(np.array([*pose.translation[:2], 0.0, yaw]), np.zeros(4))
+    mid = 0.5 * (feet["left"].pose_xyz_yaw[:2] + feet["right"].pose_xyz_yaw[:2])
+    targets = WholeBodyTargets(np.array([*mid, ik.com()[2]]), np.zeros(3), feet)
+    ik.converge(targets, dt, 200)
+    return ik, targets

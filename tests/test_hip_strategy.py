@@ -6,12 +6,12 @@ import dataclasses
 
 import numpy as np
 import pytest
+from conftest import standing_ik
 
 from hrpstop.constants import GRAVITY
 from hrpstop.control.hip_strategy import HipStrategy, HipStrategyParams, upper_body_inertia
 from hrpstop.control.ik_interface import FootTarget, IkGains, WholeBodyTargets
 from hrpstop.control.walking_config import WalkingConfig, half_sitting_configuration
-from hrpstop.control.wholebody import WholeBodyIK
 from hrpstop.errors import ConfigError
 from hrpstop.robots import loading
 from hrpstop.robots.registry import get_robot
@@ -146,17 +146,7 @@ def test_the_ik_request_only_while_engaged(kairo):
 
 def test_the_ik_tracks_an_angular_momentum_asked_for_one_tick(kairo):
     """L free in the gains; the per-tick weight makes the IK realise the reference."""
-    model = loading.pinocchio_model(kairo)
-    ik = WholeBodyIK(kairo, model, half_sitting_configuration(kairo, model), IkGains())
-    ik.update()
-    feet = {}
-    for side in ("left", "right"):
-        pose = ik.foot_pose(side)
-        yaw = float(np.arctan2(pose.rotation[1, 0], pose.rotation[0, 0]))
-        feet[side] = FootTarget(np.array([*pose.translation[:2], 0.0, yaw]), np.zeros(4))
-    mid = 0.5 * (feet["left"].pose_xyz_yaw[:2] + feet["right"].pose_xyz_yaw[:2])
-    targets = WholeBodyTargets(np.array([*mid, ik.com()[2]]), np.zeros(3), feet)
-    ik.converge(targets, DT, 200)
+    ik, targets = standing_ik(kairo, loading.pinocchio_model(kairo), IkGains(), DT)
     l_ref = np.array([1.0, 0.0, 0.0])  # [N m s]
     asked = dataclasses.replace(
         targets, angular_momentum_in_world=l_ref, angular_momentum_weight=300.0, waist_weight=1.0

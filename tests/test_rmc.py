@@ -5,8 +5,9 @@ import dataclasses
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import standing_ik
 
-from hrpstop.control.ik_interface import FootTarget, IkGains, WholeBodyTargets
+from hrpstop.control.ik_interface import FootTarget, IkGains
 from hrpstop.control.kinematic_structure import (
     support_chain_joints,
     trunk_joints,
@@ -38,17 +39,7 @@ def _soles(robot):
 
 def _standing(robot, model, gains=None):
     """An IK converged to standing on its current feet, and those targets."""
-    ik = WholeBodyIK(robot, model, half_sitting_configuration(robot, model), gains)
-    ik.update()
-    feet = {}
-    for side in ("left", "right"):
-        pose = ik.foot_pose(side)
-        yaw = float(np.arctan2(pose.rotation[1, 0], pose.rotation[0, 0]))
-        feet[side] = FootTarget(np.array([*pose.translation[:2], 0.0, yaw]), np.zeros(4))
-    mid = 0.5 * (feet["left"].pose_xyz_yaw[:2] + feet["right"].pose_xyz_yaw[:2])
-    targets = WholeBodyTargets(np.array([*mid, ik.com()[2]]), np.zeros(3), feet)
-    ik.converge(targets, DT, 200)
-    return ik, targets
+    return standing_ik(robot, model, gains, DT)
 
 
 def _fd_momentum(model, q, v, eps=1e-6):
