@@ -196,6 +196,8 @@ def test_an_undisturbed_walk_is_unchanged():
     on, _ = run_walk("kairo", 4, WalkingConfig(hip_strategy=True))
     for key in ("min_support_margin", "zmp_error_rms", "max_foot_tilt", "touchdown_error"):
         assert on[key] == off[key], key
+    assert on["hip_strategy_time"] == 0.0  # reported, never engaged
+    assert off["hip_strategy_time"] is None  # off
 
 
 def test_a_20_n_s_push_toward_the_standing_foot_is_held_by_the_hip_and_falls_without():

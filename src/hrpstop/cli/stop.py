@@ -86,6 +86,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
 
     from hrpstop.cli._common import emit_json, trial_observers, walking_config_from, write_renders
+    from hrpstop.control.hip_strategy import summary_of as hip_strategy_summary
     from hrpstop.control.step_adjustment import summary_of as step_adjustment_summary
     from hrpstop.errors import ConfigError
     from hrpstop.runs.spec import StopTrigger, TrialSpec
@@ -140,6 +141,7 @@ def _run(args: argparse.Namespace) -> int:
     result["ramp_feedforward"] = spec.controller.ramp_feedforward
     result["deflection"] = spec.controller.deflection_mode
     result.update(step_adjustment_summary(done.trial.session.controller.step_adjustment))
+    result.update(hip_strategy_summary(done.trial.session.controller.hip))
     result["provenance"] = provenance()
     result["robot_digest"] = robot_digest(done.trial.robot)
     marks = {}

@@ -51,6 +51,7 @@ __all__ = [
     "HipStrategy",
     "HipStrategyParams",
     "hip_strategy_of",
+    "summary_of",
     "upper_body_inertia",
     "waist_tilt",
 ]
@@ -117,6 +118,19 @@ def hip_strategy_of(
     return HipStrategy.for_robot(robot, model, q, config.control_dt, solver, params)  # type: ignore[arg-type]
 
 
+def summary_of(hip: HipStrategy | None) -> dict[str, float | None]:
+    """A run's summary keys: ``hip_strategy_time`` [s] engaged and its peak |L| [N m s].
+
+    Both None when the strategy is off.
+    """
+    if hip is None:
+        return {"hip_strategy_time": None, "hip_strategy_peak_momentum": None}
+    return {
+        "hip_strategy_time": hip.engaged_ticks * hip.dt,
+        "hip_strategy_peak_momentum": hip.peak_momentum,
+    }
+
+
 def waist_tilt(q: np.ndarray) -> np.ndarray:
     """The waist's roll and pitch [rad] (world x, y) in a Pinocchio configuration ``q``."""
     x, y, z, w = (float(v) for v in q[3:7])
@@ -153,6 +167,8 @@ class HipStrategy:
         self.travel = np.zeros(2)  # H = ∫ L dt about world x, y [N m s²]
         self.excess_in_world = np.zeros(2)  # the desired ZMP beyond the sole [m]
         self.engaged = False  # the IK tracks the reference (and the waist gives way)
+        self.engaged_ticks = 0  # ticks engaged so far
+        self.peak_momentum = 0.0  # the largest |L| asked so far [N m s]
 
     def excess(
         self,
@@ -229,6 +245,9 @@ class HipStrategy:
         if not self.engaged:
             L, H = np.zeros(3), np.zeros(2)
         self.momentum_in_world, self.travel = L, H
+        if self.engaged:
+            self.engaged_ticks += 1
+            self.peak_momentum = max(self.peak_momentum, float(np.linalg.norm(L)))
 
     @classmethod
     def for_robot(

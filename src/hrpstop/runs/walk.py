@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from hrpstop.control.hip_strategy import summary_of as hip_strategy_summary
 from hrpstop.control.step_adjustment import summary_of as step_adjustment_summary
 from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.pattern.gait import FootstepPlan, WalkParams
@@ -95,6 +96,7 @@ def run_plan(
         "ramp_feedforward": controller.config.ramp_feedforward,
         "deflection": controller.config.deflection_mode,
         **step_adjustment_summary(controller.step_adjustment),
+        **hip_strategy_summary(controller.hip),
         "disturbance": None if disturbance is None else disturbance.to_dict(),
         "com_height": controller.com_height,
         "provenance": provenance(),
