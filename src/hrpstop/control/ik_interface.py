@@ -140,7 +140,8 @@ class WholeBodyTargets:
     # None means 0.
     angular_momentum_in_world: np.ndarray | None = None
     # [1] on L / M this tick instead of the gains' (None: IkGains decides, L free or not);
-    # the hip strategy's request (hrpstop.control.hip_strategy).
+    # the hip strategy's request (hrpstop.control.hip_strategy). The QP IK only: the
+    # pseudo-inverse ignores both overrides (the hip strategy refuses it).
     angular_momentum_weight: float | None = None
     waist_weight: float | None = None  # [1] this tick instead of IkGains.waist_weight
 
