@@ -99,11 +99,6 @@ class StepAdjustmentParams:
             )
 
 
-def os_later():
-    import os
-    return os.environ.get('SA_LATER') == '1'
-
-
 def recovery_offset(e: float, reach_ahead: float, reach_behind: float, growth: float) -> float:
     r"""Where the DCM error ``e`` [m] will be, with the CoP held at the edge it needs.
 
@@ -276,18 +271,13 @@ class StepAdjustment:
             new_lat = max(min(lat + d_left, max(lat, -self.min_width)), min(lat, -p.max_width))
         target = support.offset(new_fwd, new_lat, step.target.yaw - support.yaw)
         dx, dy = target.x - step.target.x, target.y - step.target.y
-        landing = t + tau_new
         if math.hypot(dx, dy) < p.min_change:
             # The leg cannot go toward the error (it would cross the standing foot) or the
             # move is too small: land where planned, but sooner, so the next step comes
             # sooner (when the landing is further off than the recovery time).
             target, dx, dy = step.target, 0.0, 0.0
-            import os
-            if os.environ.get("SA_LATER") == "1":
-                landing = max(step.landing_time, t + p.recovery_time)
-                if landing <= step.landing_time + 1e-9:
-                    return None
-        if dx == 0.0 and dy == 0.0 and landing > step.landing_time - 1e-9 and os_later() is False:
+        landing = t + tau_new
+        if dx == 0.0 and dy == 0.0 and landing > step.landing_time - 1e-9:
             return None
         self._original.setdefault(key, step.target)
         moved = [Step(step.foot, target, step.liftoff_time, landing)]
