@@ -222,6 +222,8 @@ class HipStrategy:
             else self.excess(zmp_in_world, standing_xy_yaw, measured_zmp_in_world)
         )
         self.excess_in_world = e
+        if not self.engaged and not e.any():
+            return  # idle: L and the travel are zero, and stay so (most ticks of a walk)
         L, H = self.momentum_in_world.copy(), self.travel
         need = (-self.weight * float(e[1]), self.weight * float(e[0]))  # L̇ about x, y [N m]
         for k in range(2):
