@@ -72,11 +72,11 @@ def test_walking_tables_reach_the_controller_and_an_explicit_config_wins(tmp_pat
     c = WalkingController(robot, model, plan, explicit)
     assert c.ik.gains.free_angular_momentum is True
     assert c.stabilizer.gains.state_feedback == StabilizerGains().state_feedback
-    kairo = get_robot("kairo")  # no [walking]: the controller's own defaults
-    assert kairo.ik_defaults == () and kairo.stabilizer_defaults == ()
+    kairo = get_robot("kairo")  # built in: its own force-difference gain, else the defaults
+    assert kairo.ik_defaults == () and kairo.stabilizer_defaults == (("force", 3.5e-5),)
     c = WalkingController(kairo, loading.pinocchio_model(kairo), straight_walk(
         walk_params_for(kairo, 1)))  # fmt: skip
-    assert c.ik.gains == IkGains() and c.stabilizer.gains == StabilizerGains()
+    assert c.ik.gains == IkGains() and c.stabilizer.gains == StabilizerGains(force=3.5e-5)
 
 
 def test_walking_table_errors(tmp_path):

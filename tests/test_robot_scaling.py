@@ -193,7 +193,8 @@ def test_the_stabilizers_state_feedback_scales_with_the_sole():
     from hrpstop.control.stabilizer import StabilizerGains, stabilizer_gains_for
 
     kairo = get_robot("kairo")
-    assert stabilizer_gains_for(kairo) == StabilizerGains()  # kairo: the defaults, exactly
+    # kairo: the defaults, exactly, but for its own force-difference gain (robots/kairo.py)
+    assert stabilizer_gains_for(kairo) == StabilizerGains(force=3.5e-5)
     narrow = dataclasses.replace(
         kairo, name="narrow", sole=SoleGeometry(length=0.2172, width=0.06, ankle_to_heel=0.059)
     )

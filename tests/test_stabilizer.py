@@ -116,3 +116,38 @@ def test_the_force_difference_loop_does_not_answer_an_impact_pulse():
 def test_a_negative_force_filter_is_refused():
     with pytest.raises(ConfigError, match="force_filter"):
         StabilizerGains(force_filter=-0.01)
+
+
+def _lifting_foot_share(force_gain: float) -> float:
+    """kairo's lifting foot's share of the weight (F/T) at its second planned lift-off."""
+    import dataclasses
+
+    from hrpstop.control.stabilizer import stabilizer_gains_for
+    from hrpstop.control.walking_config import WalkingConfig
+    from hrpstop.pattern.gait import straight_walk
+    from hrpstop.robots.registry import get_robot
+    from hrpstop.runs.loop import FallJudge, Loop, Observer
+    from hrpstop.runs.session import Session
+    from hrpstop.runs.walk import walk_params_for
+
+    robot = get_robot("kairo")
+    plan = straight_walk(walk_params_for(robot, 2))
+    step = plan.steps[1]
+    gains = dataclasses.replace(stabilizer_gains_for(robot), force=force_gain)
+    session = Session(robot, plan, WalkingConfig(stabilizer_gains=gains))
+    seen = {}
+
+    class AtLiftoff(Observer):
+        def on_tick(self, loop, out, meas):
+            if abs(out.time - step.liftoff_time) < 1e-6:
+                seen["fz"] = float(meas.normal_force[0 if step.foot == "left" else 1])
+
+    Loop(session, [AtLiftoff(), FallJudge()]).run(max_ticks=round(step.landing_time / session.dt))
+    return seen["fz"] / (robot.mass * 9.81)
+
+
+def test_kairos_force_difference_gain_unloads_the_lifting_foot_sooner():
+    # In MuJoCo: kairo's gain (3.5e-5 m/(N s), a 0.13 s loop) leaves the lifting foot about
+    # 27 % of the weight at its planned lift-off; the package's 2e-5 (0.23 s, longer than
+    # the 0.1 s double support) leaves about 33 % (docs/balance.md).
+    assert _lifting_foot_share(3.5e-5) < 0.30 < _lifting_foot_share(2e-5)

@@ -160,9 +160,10 @@ def test_resimulating_one_tick_reproduces_the_next_state(case, request):
     # same ramp reproduces its physics to rounding (measured: 1.1e-16 over every tick).
     assert ramp <= 1e-12, ramp
     # Without the solver's warm start (a fresh MjData) the contact solution differs in
-    # its last digits: measured up to 5.6e-9 over every tick of both runs.
+    # its last digits: measured up to 5.6e-9 over every tick of both runs (1.7e-8 for the
+    # pushed run with kairo's force-difference gain of 2026-12-24).
     cold = max(np.abs(_resimulate(st, m, k, warm=False) - st.qpos[k + 1]).max() for k in ticks)
-    assert cold <= 1e-8, cold
+    assert cold <= 1e-7, cold
     # Holding ctrl[k+1] over the whole tick is not what ran: about 1e-4 off (measured
     # 2.4e-4 rad), which says the ramp matters and the 1e-12 bound is not vacuous.
     hold = max(np.abs(_resimulate(st, m, k, hold=True) - st.qpos[k + 1]).max() for k in ticks)

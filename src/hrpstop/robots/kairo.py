@@ -126,6 +126,17 @@ KAIRO_GAIT = GaitSuggestion(
     step_width=2 * (HIP_YAW_LATERAL + CROTCH_LATERAL),  # [m] feet below the hips
 )
 
+# kairo's stabilizer gains that differ from the package's (the robot file's
+# [walking.stabilizer] of a built-in robot). The foot force difference loop's gain
+# [m / (N s)]: with kairo's split stiffness of about 2.2e5 N/m (the vertical-force
+# difference per foot-height difference, measured standing) it is a time constant of
+# 0.13 s, against 0.23 s with the package's 2e-5, which cannot move the load within the
+# 0.1 s double support: the lifting foot still carried a third of the weight at its
+# lift-off. 5e-5 (0.09 s) puts late stops' ZMP on the sole edge; TALOS keeps 2e-5,
+# whose landings bounce under a faster loop (docs/balance.md, "The force-difference
+# loop's gain per robot").
+KAIRO_STABILIZER = (("force", 3.5e-5),)
+
 # Link masses [kg]; they sum to 58.0 kg (HRP-2 with batteries).
 _MASS = {
     "waist": 7.0,  # pelvis frame, two hip-yaw drives, IMU

@@ -21,6 +21,8 @@ PATH.toml``. Each description is built once per process.
 
 from __future__ import annotations
 
+import dataclasses
+
 import functools
 import importlib.metadata
 import threading
@@ -51,7 +53,7 @@ def _kairo() -> RobotDescription:
     from hrpstop.robots import kairo
     from hrpstop.robots.loading import describe_mjcf
 
-    return describe_mjcf(
+    described = describe_mjcf(
         name="kairo",
         title="Kairo, an HRP-2-class humanoid",
         mjcf_path=kairo.kairo_mjcf_path(),
@@ -60,6 +62,7 @@ def _kairo() -> RobotDescription:
         sole=kairo.KAIRO_SOLE,
         gait=kairo.KAIRO_GAIT,
     )
+    return dataclasses.replace(described, stabilizer_defaults=kairo.KAIRO_STABILIZER)
 
 
 def _file_factory(path: Path) -> RobotFactory:
