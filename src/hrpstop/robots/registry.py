@@ -22,7 +22,6 @@ PATH.toml``. Each description is built once per process.
 from __future__ import annotations
 
 import dataclasses
-
 import functools
 import importlib.metadata
 import threading
