@@ -37,11 +37,6 @@ def _soles(robot):
     return [f.sole_site for f in robot.feet]
 
 
-def _standing(robot, model, gains=None):
-    """An IK converged to standing on its current feet, and those targets."""
-    return standing_ik(robot, model, gains, DT)
-
-
 def _fd_momentum(model, q, v, eps=1e-6):
     """(P, L) about the CoM from finite differences of every body's placement along v."""
     data = model.createData()
@@ -90,7 +85,7 @@ def test_centroidal_momentum_matches_finite_differences(kairo, pin_model):
 
 def test_ik_solution_realises_the_momentum_reference(kairo, pin_model):
     """The solved v's momentum (by finite differences) is the selected reference."""
-    ik, targets = _standing(
+    ik, targets = standing_ik(
         kairo,
         pin_model,
         IkGains(
@@ -147,7 +142,7 @@ def test_a_target_beyond_a_joint_limit_is_met_as_closely_as_the_limit_allows(kai
     gains = IkGains(limit_margin=0.0)
     # Free reference: lower the CoM slowly with the real limits; read the CoM height
     # at which the knee reaches knee_limit (the lowest the tight limit allows).
-    ik_free, targets = _standing(kairo, pin_model, gains)
+    ik_free, targets = standing_ik(kairo, pin_model, gains)
     z0 = targets.com_in_world[2]
     zs, knees = [], []
     for z in np.linspace(z0, z0 - 0.15, 600):
@@ -160,7 +155,7 @@ def test_a_target_beyond_a_joint_limit_is_met_as_closely_as_the_limit_allows(kai
     assert max(knees) > knee_limit + 0.1  # the deep target needs far more knee than allowed
     z_lowest = float(np.interp(knee_limit, knees, zs))
     # Limited IK, deep target in one go.
-    ik, _ = _standing(robot, pin_model, gains)
+    ik, _ = standing_ik(robot, pin_model, gains)
     deep = dataclasses.replace(
         targets, com_in_world=np.array([*targets.com_in_world[:2], z0 - 0.15])
     )
@@ -186,7 +181,7 @@ def test_a_target_beyond_a_joint_limit_is_met_as_closely_as_the_limit_allows(kai
         np.testing.assert_allclose(ik.foot_pose(s).translation, feet0[s], atol=1e-4)
     # Negative control: the old pseudo-inverse clips the knee after integration and
     # lets the feet move.
-    old, _ = _standing(robot, pin_model, IkGains(solver="pinv", free_angular_momentum=True))
+    old, _ = standing_ik(robot, pin_model, IkGains(solver="pinv", free_angular_momentum=True))
     residuals = [old.solve(deep, DT).foot_task_residual for _ in range(400)]
     old.update()
     drift = max(np.linalg.norm(old.foot_pose(s).translation - feet0[s]) for s in ("left", "right"))
@@ -194,7 +189,7 @@ def test_a_target_beyond_a_joint_limit_is_met_as_closely_as_the_limit_allows(kai
 
 
 def test_unreachable_feet_are_relaxed_and_reported(kairo, pin_model):
-    ik, targets = _standing(kairo, pin_model)
+    ik, targets = standing_ik(kairo, pin_model)
     far = dict(targets.feet)
     pose = far["right"].pose_xyz_yaw.copy()
     pose[0] += 1.5  # [m], beyond the leg's reach
@@ -214,7 +209,7 @@ def _lift_behind(robot, model, swinging):
     Returns (base height change [m], largest upper-body joint move from half-sitting
     [rad], largest reported foot-task residual [m], left sole drift [m]).
     """
-    ik, targets = _standing(robot, model, IkGains(limit_margin=0.0))
+    ik, targets = standing_ik(robot, model, IkGains(limit_margin=0.0))
     z0 = ik.q[2]
     left0 = ik.foot_pose("left").translation.copy()
     start = targets.feet["right"].pose_xyz_yaw.copy()
@@ -262,7 +257,7 @@ def test_a_swing_foot_yields_to_its_own_legs_limit_and_the_body_stays(kairo, pin
 
 def _swing_angular_momentum(robot, model, gains):
     """RMS |L| [N m s] while the right foot swings forward and back, standing on the left."""
-    ik, targets = _standing(robot, model, gains)
+    ik, targets = standing_ik(robot, model, gains)
     start = targets.feet["right"].pose_xyz_yaw.copy()
     ls = []
     for k in range(400):
@@ -318,7 +313,7 @@ def test_ik_survives_deepcopy_and_pickle(kairo, pin_model, backend):
     import copy
     import pickle
 
-    ik, targets = _standing(kairo, pin_model, IkGains(qp_backend=backend))
+    ik, targets = standing_ik(kairo, pin_model, IkGains(qp_backend=backend))
     twin = copy.deepcopy(ik)
     pickle.dumps(ik._qp)
     moving = dataclasses.replace(targets, com_velocity_in_world=np.array([0.1, 0.0, 0.0]))

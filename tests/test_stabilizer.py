@@ -122,19 +122,17 @@ def _lifting_foot_share(force_gain: float) -> float:
     """kairo's lifting foot's share of the weight (F/T) at its second planned lift-off."""
     import dataclasses
 
+    from hrpstop.constants import GRAVITY
     from hrpstop.control.stabilizer import stabilizer_gains_for
     from hrpstop.control.walking_config import WalkingConfig
     from hrpstop.pattern.gait import straight_walk
     from hrpstop.robots.registry import get_robot
-    from hrpstop.runs.loop import FallJudge, Loop, Observer
-    from hrpstop.runs.session import Session
-    from hrpstop.runs.walk import walk_params_for
+    from hrpstop.runs.loop import Observer
+    from hrpstop.runs.walk import run_walk, walk_params_for
 
     robot = get_robot("kairo")
-    plan = straight_walk(walk_params_for(robot, 2))
-    step = plan.steps[1]
+    step = straight_walk(walk_params_for(robot, 2)).steps[1]
     gains = dataclasses.replace(stabilizer_gains_for(robot), force=force_gain)
-    session = Session(robot, plan, WalkingConfig(stabilizer_gains=gains))
     seen = {}
 
     class AtLiftoff(Observer):
@@ -142,8 +140,8 @@ def _lifting_foot_share(force_gain: float) -> float:
             if abs(out.time - step.liftoff_time) < 1e-6:
                 seen["fz"] = float(meas.normal_force[0 if step.foot == "left" else 1])
 
-    Loop(session, [AtLiftoff(), FallJudge()]).run(max_ticks=round(step.landing_time / session.dt))
-    return seen["fz"] / (robot.mass * 9.81)
+    run_walk(robot, 2, WalkingConfig(stabilizer_gains=gains), observers=[AtLiftoff()])
+    return seen["fz"] / (robot.mass * GRAVITY)
 
 
 def test_kairos_force_difference_gain_unloads_the_lifting_foot_sooner():
