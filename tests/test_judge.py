@@ -1,15 +1,19 @@
 """The balance judge: rules, contact hysteresis, and a negative control that must fail."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from hrpstop import ConfigError
+from hrpstop.constants import GRAVITY
 from hrpstop.control.contact import ContactHysteresis
 from hrpstop.control.walking import SIDES
 from hrpstop.control.walking_config import WalkingConfig
 from hrpstop.pattern.gait import straight_walk
 from hrpstop.robots.registry import get_robot
-from hrpstop.runs.judge import FailureRules, judge_plan
+from hrpstop.runs.judge import BalanceJudge, FailureRules, judge_plan
+from hrpstop.runs.loop import Loop, Observer
 from hrpstop.runs.session import Session
 from hrpstop.runs.walk import walk_params_for
 from hrpstop.sim.disturbances import Disturbance
@@ -98,9 +102,6 @@ def test_a_foot_in_the_air_when_judging_starts_lifted_off_at_its_planned_lift_of
     # A sweep judges from the stop command. When the command comes a few ticks after a
     # lift-off, that foot's lift-off chatter (Alexander: 20 N, then 88 N) must count as
     # a bounce, not as the step's landing (it gave touchdown_error 1.185 s, not 0.015 s).
-    from hrpstop.runs.judge import BalanceJudge
-    from hrpstop.runs.loop import Loop
-
     kairo = get_robot("kairo")
     plan = straight_walk(walk_params_for(kairo, 2))
     session = Session(kairo, plan)
@@ -129,3 +130,55 @@ def test_single_support_is_each_step_from_its_lift_off_tick_to_before_its_landin
         assert in_single_support(plan, land - dt) and not in_single_support(plan, land)
         raw.append(plan.phase_at(lift).kind == "single")
     assert len(set(raw)) == 2  # without the nanosecond, in or out by rounding
+
+
+class _SpikedFeet(Observer):
+    """Hands the judge each measurement, with an F/T spike on one foot in a time window."""
+
+    def __init__(self, judge, side, start, end, force):
+        self.judge, self.k, self.window, self.force = judge, SIDES.index(side), (start, end), force
+
+    def on_start(self, loop):
+        self.judge.on_start(loop)
+
+    def on_tick(self, loop, out, meas):
+        if self.window[0] <= out.time < self.window[1]:
+            fz = np.array(meas.normal_force, dtype=float)
+            fz[self.k] = max(fz[self.k], self.force)
+            meas = dataclasses.replace(meas, normal_force=fz)
+        self.judge.on_tick(loop, out, meas)
+
+
+def _judged_with_spike(start, end, rules=None):
+    """kairo's 2-step walk, judged with 0.2 W on the second step's foot over [start, end) [s]."""
+    kairo = get_robot("kairo")
+    plan = straight_walk(walk_params_for(kairo, 2))
+    session = Session(kairo, plan)
+    step = plan.steps[1]
+    judge = BalanceJudge(rules)
+    spike = 0.2 * GRAVITY * kairo.mass
+    observer = _SpikedFeet(judge, step.foot, start, end, spike)
+    Loop(session, [observer]).run(max_ticks=round((step.landing_time + 0.3) / session.dt))
+    return judge, step
+
+
+def test_an_ft_spike_with_the_sole_in_the_air_is_not_the_touchdown():
+    # A re-plan can jerk a swinging foot so that its sensor reads 0.1 W of the foot's own
+    # inertia (an L-task step-back: 60 N with the sole 18.8 mm up). The judge took that
+    # for the landing, ignored the real one, and reported touchdown_error 1.595 s.
+    plan = straight_walk(walk_params_for(get_robot("kairo"), 2))
+    step = plan.steps[1]
+    mid = 0.5 * (step.liftoff_time + step.landing_time)
+    judge, _ = _judged_with_spike(mid, mid + 0.02)  # 20 ms in mid-swing
+    assert judge.airborne_spikes == 1
+    landed = [a for _, a, p in judge.touchdowns if p == step.landing_time]
+    assert len(landed) == 1 and abs(landed[0] - step.landing_time) <= 0.03, judge.touchdowns
+    assert max(judge.touchdown_heights) < 0.001
+    # Without the height check (any sole height counts), the spike is the landing.
+    blind, _ = _judged_with_spike(mid, mid + 0.02, FailureRules(touchdown_height=1.0))
+    assert [a for _, a, p in blind.touchdowns if p == step.landing_time] == [pytest.approx(mid)]
+    # Negative control: the same 20 ms spike as the foot comes down is the touchdown
+    # (the height check rejects only a foot that is up).
+    judge, _ = _judged_with_spike(step.landing_time - 0.01, step.landing_time + 0.01)
+    assert judge.airborne_spikes == 0
+    assert any(p == step.landing_time for _, _, p in judge.touchdowns)

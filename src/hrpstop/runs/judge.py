@@ -17,7 +17,9 @@ velocity) and the F/T-measured ZMP each tick, and reports
 * ``touchdown_error`` [s]: largest |actual − planned| touchdown, the actual one
   detected from the F/T vertical force with hysteresis
   (:class:`~hrpstop.control.contact.ContactHysteresis`, the controller's own
-  detector, with the judge's thresholds);
+  detector, with the judge's thresholds) while the sole's lowest corner is within
+  :attr:`FailureRules.touchdown_height` of the floor (an F/T reading with the sole
+  higher is the swinging foot's own inertia, counted in ``airborne_touchdown_spikes``);
 * ``failed`` and ``failure_reason`` by :class:`FailureRules`: a fall, a loaded foot
   tilted more than 2°, ``edge_time`` over 0.05 s, a slip over 10 mm, or not at
   rest 3 s after the reference ends.
@@ -69,11 +71,15 @@ class FailureRules:
     # airborne foot's sensor reads up to ~0.05 W of its own inertia on kairo)
     touchdown_off: float = 0.03  # [1] of the weight: lift-off detected below this force
     min_flight: float = 0.05  # [s] a touchdown counts after at least this long off the floor
+    touchdown_height: float = 0.005  # [m] ... and with the sole's lowest corner at most this
+    # high above the floor (truth): a swing foot's sensor can read 0.1 W of its own inertia
+    # in the air when a re-plan jerks it
 
     def __post_init__(self) -> None:
         for f in ("max_foot_tilt", "max_edge_time", "max_slip", "rest_delay", "rest_window",
                   "rest_com_speed", "edge_band", "contact_force", "loaded_force",
-                  "unloaded_force", "touchdown_on", "touchdown_off", "min_flight"):  # fmt: skip
+                  "unloaded_force", "touchdown_on", "touchdown_off", "min_flight",
+                  "touchdown_height"):  # fmt: skip
             check_positive(f, getattr(self, f))
         if self.unloaded_force >= self.loaded_force:
             raise ConfigError(
@@ -129,6 +135,9 @@ class BalanceJudge(Observer):
         self._zmp_n = 0
         self.touchdowns: list[tuple[str, float, float]] = []  # (side, actual, planned) [s]
         self.bounces = 0
+        self.airborne_spikes = 0  # F/T touchdowns with the sole in the air (not landings)
+        self._in_air_spike = [False, False]  # that foot's F/T reads "down", its sole is up
+        self.touchdown_heights: list[float] = []  # [m] sole height at each counted touchdown
         # [s] when each foot last came down (a foot on the floor at the start: then).
         t0 = float(loop.session.time)
         # [s] when each foot last lifted off. A foot already in the air when judging starts
@@ -163,6 +172,33 @@ class BalanceJudge(Observer):
         return d.geom_xpos[self._sole_geom][:, None, :] + np.einsum(
             "kij,knj->kni", rot, self._corner_local
         )  # (2, 4, 3)
+
+    def _sole_heights(self, corners: np.ndarray) -> np.ndarray:
+        """[m] (2,) height of each sole's lowest corner above the floor plane (truth)."""
+        d = self._data
+        if self._floor < 0:
+            return corners[..., 2].min(axis=1)
+        normal = d.geom_xmat[self._floor].reshape(3, 3)[:, 2]
+        return ((corners - d.geom_xpos[self._floor]) @ normal).min(axis=1)
+
+    def _touch_down(self, k: int, side: str, t: float, plan: Any, height: float) -> None:
+        """Count foot ``k``'s touchdown at ``t`` [s] as its step's landing, if it is one."""
+        # A touchdown counts once the foot was off for min_flight (shorter gaps are
+        # chatter at lift-off or bounces after landing).
+        if t - self._off_since[k] < self.rules.min_flight:
+            self.bounces += 1
+            return
+        step = _planned_step(plan, side, t)
+        down_since, self._down_since[k] = self._down_since[k], t
+        # A landing only if the plan lifted this foot since it last came down; otherwise
+        # a standing foot was unloaded and loaded again (stopping in place shifts the
+        # weight onto one foot).
+        if step is None or step.liftoff_time < down_since:
+            return
+        planned = step.landing_time
+        if not any(s == side and p == planned for s, _, p in self.touchdowns):
+            self.touchdowns.append((side, t, planned))
+            self.touchdown_heights.append(height)
 
     def on_tick(self, loop: Loop, out: TickOutput, meas: Measurement) -> None:
         """Accumulate this tick's figures."""
@@ -221,26 +257,24 @@ class BalanceJudge(Observer):
             err = meas.zmp_in_world - out.pattern.zmp_ref_in_world
             self._zmp_sq += float(err @ err)
             self._zmp_n += 1
-        # Touchdowns from the F/T force with hysteresis.
-        # A touchdown counts once the foot was off for min_flight (shorter gaps are
-        # chatter at lift-off or bounces after landing).
+        # Touchdowns from the F/T force with hysteresis, checked against the sole's true
+        # height: an F/T "touchdown" with the sole in the air is a spike of the foot's own
+        # inertia; its foot lands when the sole comes down while the F/T still reads load.
+        heights = self._sole_heights(corners)
         for k, (side, event) in enumerate(zip(SIDES, self._touch.update(fz), strict=True)):
             if event == "liftoff":
-                self._off_since[k] = t
-            elif event == "touchdown":
-                if t - self._off_since[k] < r.min_flight:
-                    self.bounces += 1
-                    continue
-                step = _planned_step(plan, side, t)
-                down_since, self._down_since[k] = self._down_since[k], t
-                # A landing only if the plan lifted this foot since it last came down;
-                # otherwise a standing foot was unloaded and loaded again (stopping in
-                # place shifts the weight onto one foot).
-                if step is None or step.liftoff_time < down_since:
-                    continue
-                planned = step.landing_time
-                if not any(s == side and p == planned for s, _, p in self.touchdowns):
-                    self.touchdowns.append((side, t, planned))
+                if self._in_air_spike[k]:
+                    self._in_air_spike[k] = False  # the spike ended; the foot never landed
+                else:
+                    self._off_since[k] = t
+            elif event == "touchdown" and heights[k] > r.touchdown_height:
+                self._in_air_spike[k] = True
+                self.airborne_spikes += 1
+            elif event == "touchdown" or (
+                self._in_air_spike[k] and heights[k] <= r.touchdown_height
+            ):
+                self._in_air_spike[k] = False
+                self._touch_down(k, side, t, plan, float(heights[k]))
         # Rest after the reference ends (CoM speed by finite differences).
         check_at = plan.end_time + r.rest_delay
         if check_at - r.rest_window <= t and not self.rest_checked:
@@ -286,6 +320,7 @@ class BalanceJudge(Observer):
             "undefined_zmp_ticks": self.undefined_zmp_ticks,
             "touchdowns": len(self.touchdowns),
             "touchdown_bounces": self.bounces,
+            "airborne_touchdown_spikes": self.airborne_spikes,
             "missed_touchdowns": len(missed),
             "rest_checked": self.rest_checked,
             "at_rest": self.at_rest,
