@@ -74,6 +74,10 @@ def test_a_nominal_walk_passes(nominal_walk):
     assert out["max_foot_tilt"] < 1.0
     assert out["rest_checked"] and out["at_rest"]
     assert out["com_estimation_error_max"] < 0.01
+    # Every landing of the plan detected once, its signed error listed in the plan's order.
+    assert out["touchdowns"] == len(out["touchdown_errors"]) == 3
+    assert max(map(abs, out["touchdown_errors"])) == pytest.approx(out["touchdown_error"])
+    assert out["airborne_touchdown_spikes"] == 0
 
 
 def test_a_nominal_walk_keeps_a_margin(nominal_walk):

@@ -14,7 +14,8 @@ velocity) and the F/T-measured ZMP each tick, and reports
   stays loaded (from the instant it became loaded);
 * ``zmp_error_rms`` [m]: rms of |measured − reference ZMP| over the plan's single
   support phases, each [lift-off, landing) (:func:`in_single_support`);
-* ``touchdown_error`` [s]: largest |actual − planned| touchdown, the actual one
+* ``touchdown_error`` [s]: largest |actual − planned| touchdown (``touchdown_errors``:
+  each detected landing's signed actual − planned, in the plan's order), the actual one
   detected from the F/T vertical force with hysteresis
   (:class:`~hrpstop.control.contact.ContactHysteresis`, the controller's own
   detector, with the judge's thresholds) while the sole's lowest corner is within
@@ -317,6 +318,10 @@ class BalanceJudge(Observer):
             "max_slip": self.max_slip,
             "zmp_error_rms": math.sqrt(self._zmp_sq / self._zmp_n) if self._zmp_n else None,
             "touchdown_error": max(errors) if errors else None,
+            # [s] actual − planned, per detected landing in the order planned
+            "touchdown_errors": [
+                round(a - p, 6) for _, a, p in sorted(self.touchdowns, key=lambda x: x[2])
+            ],
             "undefined_zmp_ticks": self.undefined_zmp_ticks,
             "touchdowns": len(self.touchdowns),
             "touchdown_bounces": self.bounces,
