@@ -177,12 +177,33 @@ def test_an_ft_spike_with_the_sole_in_the_air_is_not_the_touchdown():
     assert judge.airborne_spikes == 1
     landed = [a for _, a, p in judge.touchdowns if p == step.landing_time]
     assert len(landed) == 1 and abs(landed[0] - step.landing_time) <= 0.03, judge.touchdowns
-    assert max(judge.touchdown_heights) < 0.001
-    # Without the height check (any sole height counts), the spike is the landing.
-    blind, _ = _judged_with_spike(mid, mid + 0.02, FailureRules(touchdown_height=1.0))
+    # Without the contact check (the F/T alone), the spike is the landing.
+    blind, _ = _judged_with_spike(mid, mid + 0.02, FailureRules(touchdown_contact=False))
     assert [a for _, a, p in blind.touchdowns if p == step.landing_time] == [pytest.approx(mid)]
     # Negative control: the same 20 ms spike as the foot comes down is the touchdown
-    # (the height check rejects only a foot that is up).
+    # (the contact check rejects only a foot that touches nothing).
     judge, _ = _judged_with_spike(step.landing_time - 0.01, step.landing_time + 0.01)
     assert judge.airborne_spikes == 0
     assert any(p == step.landing_time for _, _, p in judge.touchdowns)
+
+
+def test_a_landing_on_a_platform_is_a_touchdown():
+    # The contact check asks for a contact with anything not of the robot, not with the
+    # floor geom: kairo's 0.3 m steps land on a 5 mm platform (a geom of its own) that
+    # starts between its standing toes (x = 0.158 m) and its first landing's heel
+    # (0.241 m). A check against the floor geom alone would find no landing. (10 mm
+    # topples kairo, whose controller does not know the platform.)
+    kairo = get_robot("kairo")
+    params = dataclasses.replace(walk_params_for(kairo, 2), step_length=0.3)
+    plan = straight_walk(params)
+    session = Session(kairo, plan, disturbance=Disturbance(step_height=0.005, step_at=0.2))
+    judge = BalanceJudge()
+    Loop(session, [judge]).run(max_ticks=round((plan.end_time + 0.3) / session.dt))
+    out = judge.summary()
+    assert out["touchdowns"] == 3 and out["missed_touchdowns"] == 0, out
+    assert out["airborne_touchdown_spikes"] == 0
+    # The controller does not know the platform: the first foot meets it 110 ms early,
+    # and the next two, raised by what that landing taught, 75 and 35 ms late.
+    assert all(abs(e) < 0.2 for e in out["touchdown_errors"]), out["touchdown_errors"]
+    soles_z = session.sim.data.geom_xpos[judge._sole_geom][:, 2]
+    assert np.all(soles_z > 0.004)  # both feet stand on the platform, above the floor plane

@@ -354,7 +354,7 @@ class TouchdownTiming:
         will meet the floor. It is the prior of the first landing only: once a
         touchdown has been seen, touchdowns (which the timing is judged by, at the
         higher force threshold) alone move the offset. On kairo a lift-off sees
-        about half the height a touchdown does (0.6 against 1.2 mm).
+        less than half the height a touchdown does (0.45 against 1.1 mm).
         """
         if self.errors:
             return

@@ -18,9 +18,10 @@ velocity) and the F/T-measured ZMP each tick, and reports
   each detected landing's signed actual − planned, in the plan's order), the actual one
   detected from the F/T vertical force with hysteresis
   (:class:`~hrpstop.control.contact.ContactHysteresis`, the controller's own
-  detector, with the judge's thresholds) while the sole's lowest corner is within
-  :attr:`FailureRules.touchdown_height` of the floor (an F/T reading with the sole
-  higher is the swinging foot's own inertia, counted in ``airborne_touchdown_spikes``);
+  detector, with the judge's thresholds) while MuJoCo has a contact between the foot
+  and the environment (the floor, a platform, an obstacle: any geom not of the robot).
+  An F/T reading without one is the swinging foot's own inertia, counted in
+  ``airborne_touchdown_spikes`` (:attr:`FailureRules.touchdown_contact`);
 * ``failed`` and ``failure_reason`` by :class:`FailureRules`: a fall, a loaded foot
   tilted more than 2°, ``edge_time`` over 0.05 s, a slip over 10 mm, or not at
   rest 3 s after the reference ends.
@@ -72,15 +73,14 @@ class FailureRules:
     # airborne foot's sensor reads up to ~0.05 W of its own inertia on kairo)
     touchdown_off: float = 0.03  # [1] of the weight: lift-off detected below this force
     min_flight: float = 0.05  # [s] a touchdown counts after at least this long off the floor
-    touchdown_height: float = 0.005  # [m] ... and with the sole's lowest corner at most this
-    # high above the floor (truth): a swing foot's sensor can read 0.1 W of its own inertia
-    # in the air when a re-plan jerks it
+    # ... and while MuJoCo has a contact between the foot and the environment (truth): a
+    # swinging foot's sensor can read 0.1 W of its own inertia when a re-plan jerks it
+    touchdown_contact: bool = True
 
     def __post_init__(self) -> None:
         for f in ("max_foot_tilt", "max_edge_time", "max_slip", "rest_delay", "rest_window",
                   "rest_com_speed", "edge_band", "contact_force", "loaded_force",
-                  "unloaded_force", "touchdown_on", "touchdown_off", "min_flight",
-                  "touchdown_height"):  # fmt: skip
+                  "unloaded_force", "touchdown_on", "touchdown_off", "min_flight"):  # fmt: skip
             check_positive(f, getattr(self, f))
         if self.unloaded_force >= self.loaded_force:
             raise ConfigError(
@@ -117,6 +117,7 @@ class BalanceJudge(Observer):
         self._model, self._data = model, sim.data
         self._sole_geom = np.array([model.geom(f.sole_geom).id for f in robot.feet])
         self._floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, names.FLOOR_GEOM)
+        self._foot_of_geom, self._environment_geom = _foot_and_environment_geoms(model, robot)
         signs = np.array([[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1]], dtype=float)
         self._corner_local = signs[None] * model.geom_size[self._sole_geom][:, None, :]  # (2,4,3)
         self._dt = loop.session.dt
@@ -138,7 +139,6 @@ class BalanceJudge(Observer):
         self.bounces = 0
         self.airborne_spikes = 0  # F/T touchdowns with the sole in the air (not landings)
         self._in_air_spike = [False, False]  # that foot's F/T reads "down", its sole is up
-        self.touchdown_heights: list[float] = []  # [m] sole height at each counted touchdown
         # [s] when each foot last came down (a foot on the floor at the start: then).
         t0 = float(loop.session.time)
         # [s] when each foot last lifted off. A foot already in the air when judging starts
@@ -174,15 +174,17 @@ class BalanceJudge(Observer):
             "kij,knj->kni", rot, self._corner_local
         )  # (2, 4, 3)
 
-    def _sole_heights(self, corners: np.ndarray) -> np.ndarray:
-        """[m] (2,) height of each sole's lowest corner above the floor plane (truth)."""
-        d = self._data
-        if self._floor < 0:
-            return corners[..., 2].min(axis=1)
-        normal = d.geom_xmat[self._floor].reshape(3, 3)[:, 2]
-        return ((corners - d.geom_xpos[self._floor]) @ normal).min(axis=1)
+    def _feet_touching(self) -> np.ndarray:
+        """(2,) bool: whether MuJoCo has a contact between each foot and the environment."""
+        con = self._data.contact
+        g1, g2 = con.geom1, con.geom2
+        env1, env2 = self._environment_geom[g1], self._environment_geom[g2]
+        foot1, foot2 = self._foot_of_geom[g1], self._foot_of_geom[g2]
+        return np.array(
+            [bool(np.any(((foot1 == k) & env2) | ((foot2 == k) & env1))) for k in range(2)]
+        )
 
-    def _touch_down(self, k: int, side: str, t: float, plan: Any, height: float) -> None:
+    def _touch_down(self, k: int, side: str, t: float, plan: Any) -> None:
         """Count foot ``k``'s touchdown at ``t`` [s] as its step's landing, if it is one."""
         # A touchdown counts once the foot was off for min_flight (shorter gaps are
         # chatter at lift-off or bounces after landing).
@@ -199,7 +201,6 @@ class BalanceJudge(Observer):
         planned = step.landing_time
         if not any(s == side and p == planned for s, _, p in self.touchdowns):
             self.touchdowns.append((side, t, planned))
-            self.touchdown_heights.append(height)
 
     def on_tick(self, loop: Loop, out: TickOutput, meas: Measurement) -> None:
         """Accumulate this tick's figures."""
@@ -258,24 +259,22 @@ class BalanceJudge(Observer):
             err = meas.zmp_in_world - out.pattern.zmp_ref_in_world
             self._zmp_sq += float(err @ err)
             self._zmp_n += 1
-        # Touchdowns from the F/T force with hysteresis, checked against the sole's true
-        # height: an F/T "touchdown" with the sole in the air is a spike of the foot's own
-        # inertia; its foot lands when the sole comes down while the F/T still reads load.
-        heights = self._sole_heights(corners)
+        # Touchdowns from the F/T force with hysteresis, checked against MuJoCo's contacts:
+        # an F/T "touchdown" with the foot touching nothing is a spike of the foot's own
+        # inertia; its foot lands when it touches while the F/T still reads load.
+        touching = self._feet_touching() if r.touchdown_contact else np.ones(2, dtype=bool)
         for k, (side, event) in enumerate(zip(SIDES, self._touch.update(fz), strict=True)):
             if event == "liftoff":
                 if self._in_air_spike[k]:
                     self._in_air_spike[k] = False  # the spike ended; the foot never landed
                 else:
                     self._off_since[k] = t
-            elif event == "touchdown" and heights[k] > r.touchdown_height:
+            elif event == "touchdown" and not touching[k]:
                 self._in_air_spike[k] = True
                 self.airborne_spikes += 1
-            elif event == "touchdown" or (
-                self._in_air_spike[k] and heights[k] <= r.touchdown_height
-            ):
+            elif event == "touchdown" or (self._in_air_spike[k] and touching[k]):
                 self._in_air_spike[k] = False
-                self._touch_down(k, side, t, plan, float(heights[k]))
+                self._touch_down(k, side, t, plan)
         # Rest after the reference ends (CoM speed by finite differences).
         check_at = plan.end_time + r.rest_delay
         if check_at - r.rest_window <= t and not self.rest_checked:
@@ -318,9 +317,9 @@ class BalanceJudge(Observer):
             "max_slip": self.max_slip,
             "zmp_error_rms": math.sqrt(self._zmp_sq / self._zmp_n) if self._zmp_n else None,
             "touchdown_error": max(errors) if errors else None,
-            # [s] actual − planned, per detected landing in the order planned
+            # [s] actual − planned, per detected landing in the order planned (+ 0.0: no -0.0)
             "touchdown_errors": [
-                round(a - p, 6) for _, a, p in sorted(self.touchdowns, key=lambda x: x[2])
+                round(a - p, 6) + 0.0 for _, a, p in sorted(self.touchdowns, key=lambda x: x[2])
             ],
             "undefined_zmp_ticks": self.undefined_zmp_ticks,
             "touchdowns": len(self.touchdowns),
@@ -353,6 +352,25 @@ class BalanceJudge(Observer):
         out["failure_reason"] = "; ".join(reasons) if reasons else None
         out["failure_rules"] = asdict(r)
         return out
+
+
+def _foot_and_environment_geoms(model: Any, robot: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Per geom: its foot (0 left, 1 right, -1 neither), and whether it is the environment's.
+
+    A foot's geoms are those of its foot body's subtree; the environment's are those whose
+    body is not in the robot's kinematic tree (the world's, a platform's, an obstacle's).
+    """
+    feet = [model.body(f.foot_body).id for f in robot.feet]
+    robot_root = model.body_rootid[feet[0]]
+    foot_of_body = np.full(model.nbody, -1)
+    for b in range(model.nbody):
+        a = b
+        while a > 0 and a not in feet:
+            a = model.body_parentid[a]
+        if a > 0:
+            foot_of_body[b] = feet.index(a)
+    body = model.geom_bodyid
+    return foot_of_body[body], model.body_rootid[body] != robot_root
 
 
 def in_single_support(plan: Any, t: float) -> bool:
