@@ -114,9 +114,9 @@ def test_a_foot_in_the_air_when_judging_starts_lifted_off_at_its_planned_lift_of
     judge = BalanceJudge()
     judge.on_start(Loop(session, [judge]))
     k = SIDES.index(step.foot)
-    assert not judge._touch.state[k]  # the foot is in the air
-    assert judge._off_since[k] == pytest.approx(step.liftoff_time)
-    assert judge._off_since[1 - k] == -np.inf  # the standing foot never lifted
+    assert not judge.landings.contact.state[k]  # the foot is in the air
+    assert judge.landings.off_since[k] == pytest.approx(step.liftoff_time)
+    assert judge.landings.off_since[1 - k] == -np.inf  # the standing foot never lifted
 
 
 def test_single_support_is_each_step_from_its_lift_off_tick_to_before_its_landing_tick():
@@ -174,17 +174,21 @@ def test_an_ft_spike_with_the_sole_in_the_air_is_not_the_touchdown():
     step = plan.steps[1]
     mid = 0.5 * (step.liftoff_time + step.landing_time)
     judge, _ = _judged_with_spike(mid, mid + 0.02)  # 20 ms in mid-swing
-    assert judge.airborne_spikes == 1
-    landed = [a for _, a, p in judge.touchdowns if p == step.landing_time]
-    assert len(landed) == 1 and abs(landed[0] - step.landing_time) <= 0.03, judge.touchdowns
+    assert judge.landings.airborne_spikes == 1
+    landed = [a for _, a, p in judge.landings.touchdowns if p == step.landing_time]
+    assert len(landed) == 1 and abs(landed[0] - step.landing_time) <= 0.03, (
+        judge.landings.touchdowns
+    )
     # Without the contact check (the F/T alone), the spike is the landing.
     blind, _ = _judged_with_spike(mid, mid + 0.02, FailureRules(touchdown_contact=False))
-    assert [a for _, a, p in blind.touchdowns if p == step.landing_time] == [pytest.approx(mid)]
+    assert [a for _, a, p in blind.landings.touchdowns if p == step.landing_time] == [
+        pytest.approx(mid)
+    ]
     # Negative control: the same 20 ms spike as the foot comes down is the touchdown
     # (the contact check rejects only a foot that touches nothing).
     judge, _ = _judged_with_spike(step.landing_time - 0.01, step.landing_time + 0.01)
-    assert judge.airborne_spikes == 0
-    assert any(p == step.landing_time for _, _, p in judge.touchdowns)
+    assert judge.landings.airborne_spikes == 0
+    assert any(p == step.landing_time for _, _, p in judge.landings.touchdowns)
 
 
 def test_a_landing_on_a_platform_is_a_touchdown():

@@ -21,7 +21,8 @@ velocity) and the F/T-measured ZMP each tick, and reports
   detector, with the judge's thresholds) while MuJoCo has a contact between the foot
   and the environment (the floor, a platform, an obstacle: any geom not of the robot).
   An F/T reading without one is the swinging foot's own inertia, counted in
-  ``airborne_touchdown_spikes`` (:attr:`FailureRules.touchdown_contact`);
+  ``airborne_touchdown_spikes`` (:attr:`FailureRules.touchdown_contact`;
+  :class:`~hrpstop.runs.landings.LandingLog`);
 * ``failed`` and ``failure_reason`` by :class:`FailureRules`: a fall, a loaded foot
   tilted more than 2°, ``edge_time`` over 0.05 s, a slip over 10 mm, or not at
   rest 3 s after the reference ends.
@@ -41,11 +42,11 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
-from hrpstop.control.contact import ContactHysteresis
 from hrpstop.control.walking import TickOutput
 from hrpstop.errors import ConfigError, check_positive
 from hrpstop.robots import names
 from hrpstop.robots.measurement import Measurement
+from hrpstop.runs.landings import LandingLog
 from hrpstop.runs.loop import Observer
 from hrpstop.sim.sensing import convex_hull, point_margin_in_polygon
 
@@ -94,9 +95,6 @@ class FailureRules:
             raise ConfigError(f"rest_window={self.rest_window} > rest_delay={self.rest_delay}")
 
 
-SIDES = ("left", "right")
-
-
 class BalanceJudge(Observer):
     """Accumulates the balance figures of one run; :meth:`summary` gives them and the verdict.
 
@@ -117,14 +115,18 @@ class BalanceJudge(Observer):
         self._model, self._data = model, sim.data
         self._sole_geom = np.array([model.geom(f.sole_geom).id for f in robot.feet])
         self._floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, names.FLOOR_GEOM)
-        self._foot_of_geom, self._environment_geom = _foot_and_environment_geoms(model, robot)
         signs = np.array([[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1]], dtype=float)
         self._corner_local = signs[None] * model.geom_size[self._sole_geom][:, None, :]  # (2,4,3)
         self._dt = loop.session.dt
-        weight = float(robot.mass) * float(np.linalg.norm(model.opt.gravity))
-        r = self.rules
-        self._touch = ContactHysteresis(r.touchdown_on * weight, r.touchdown_off * weight)
-        self._touch.reset(loop.session.last_meas.normal_force if loop.session.last_meas else None)
+        last = loop.session.last_meas
+        self.landings = LandingLog(
+            model,
+            robot,
+            self.rules,
+            loop.session.controller.plan,
+            float(loop.session.time),
+            last.normal_force if last else None,
+        )
         self._loaded = np.zeros(2, dtype=bool)
         self._anchor: list[np.ndarray | None] = [None, None]  # (4, 2) corners when loaded
         self.min_margin = math.inf
@@ -135,22 +137,6 @@ class BalanceJudge(Observer):
         self.max_slip = 0.0  # [m]
         self._zmp_sq = 0.0
         self._zmp_n = 0
-        self.touchdowns: list[tuple[str, float, float]] = []  # (side, actual, planned) [s]
-        self.bounces = 0
-        self.airborne_spikes = 0  # F/T touchdowns with the sole in the air (not landings)
-        self._in_air_spike = [False, False]  # that foot's F/T reads "down", its sole is up
-        # [s] when each foot last came down (a foot on the floor at the start: then).
-        t0 = float(loop.session.time)
-        # [s] when each foot last lifted off. A foot already in the air when judging starts
-        # (a sweep judges from the command) lifted off at its planned step's lift-off, so
-        # that its lift-off chatter is a bounce, not that step's landing.
-        plan = loop.session.controller.plan
-        self._off_since = [-math.inf, -math.inf]
-        for k, (side, on) in enumerate(zip(SIDES, self._touch.state, strict=True)):
-            if not on:
-                step = _planned_step(plan, side, t0 + 1e-9)
-                self._off_since[k] = t0 if step is None else min(t0, step.liftoff_time)
-        self._down_since = [t0 if on else -math.inf for on in self._touch.state]
         self._last_com: np.ndarray | None = None
         self.fell = False
         self.fall_reason: str | None = None
@@ -161,9 +147,6 @@ class BalanceJudge(Observer):
         self.last_time = 0.0
         self._plan = loop.session.controller.plan
         self._controller = loop.session.controller
-        # [s] plan time the judging starts: a trial restarted from a snapshot (the sweeps)
-        # has not seen the landings before it, which must not count as missed.
-        self._start_time = float(loop.session.time)
         self._started = True
 
     # ---- per tick ------------------------------------------------------------------------
@@ -173,34 +156,6 @@ class BalanceJudge(Observer):
         return d.geom_xpos[self._sole_geom][:, None, :] + np.einsum(
             "kij,knj->kni", rot, self._corner_local
         )  # (2, 4, 3)
-
-    def _feet_touching(self) -> np.ndarray:
-        """(2,) bool: whether MuJoCo has a contact between each foot and the environment."""
-        con = self._data.contact
-        g1, g2 = con.geom1, con.geom2
-        env1, env2 = self._environment_geom[g1], self._environment_geom[g2]
-        foot1, foot2 = self._foot_of_geom[g1], self._foot_of_geom[g2]
-        return np.array(
-            [bool(np.any(((foot1 == k) & env2) | ((foot2 == k) & env1))) for k in range(2)]
-        )
-
-    def _touch_down(self, k: int, side: str, t: float, plan: Any) -> None:
-        """Count foot ``k``'s touchdown at ``t`` [s] as its step's landing, if it is one."""
-        # A touchdown counts once the foot was off for min_flight (shorter gaps are
-        # chatter at lift-off or bounces after landing).
-        if t - self._off_since[k] < self.rules.min_flight:
-            self.bounces += 1
-            return
-        step = _planned_step(plan, side, t)
-        down_since, self._down_since[k] = self._down_since[k], t
-        # A landing only if the plan lifted this foot since it last came down; otherwise
-        # a standing foot was unloaded and loaded again (stopping in place shifts the
-        # weight onto one foot).
-        if step is None or step.liftoff_time < down_since:
-            return
-        planned = step.landing_time
-        if not any(s == side and p == planned for s, _, p in self.touchdowns):
-            self.touchdowns.append((side, t, planned))
 
     def on_tick(self, loop: Loop, out: TickOutput, meas: Measurement) -> None:
         """Accumulate this tick's figures."""
@@ -259,22 +214,7 @@ class BalanceJudge(Observer):
             err = meas.zmp_in_world - out.pattern.zmp_ref_in_world
             self._zmp_sq += float(err @ err)
             self._zmp_n += 1
-        # Touchdowns from the F/T force with hysteresis, checked against MuJoCo's contacts:
-        # an F/T "touchdown" with the foot touching nothing is a spike of the foot's own
-        # inertia; its foot lands when it touches while the F/T still reads load.
-        touching = self._feet_touching() if r.touchdown_contact else np.ones(2, dtype=bool)
-        for k, (side, event) in enumerate(zip(SIDES, self._touch.update(fz), strict=True)):
-            if event == "liftoff":
-                if self._in_air_spike[k]:
-                    self._in_air_spike[k] = False  # the spike ended; the foot never landed
-                else:
-                    self._off_since[k] = t
-            elif event == "touchdown" and not touching[k]:
-                self._in_air_spike[k] = True
-                self.airborne_spikes += 1
-            elif event == "touchdown" or (self._in_air_spike[k] and touching[k]):
-                self._in_air_spike[k] = False
-                self._touch_down(k, side, t, plan)
+        self.landings.update(d, t, fz, plan)
         # Rest after the reference ends (CoM speed by finite differences).
         check_at = plan.end_time + r.rest_delay
         if check_at - r.rest_window <= t and not self.rest_checked:
@@ -289,43 +229,19 @@ class BalanceJudge(Observer):
         self._last_com = meas.com_in_world[:2].copy()
 
     # ---- verdict -----------------------------------------------------------------------
-    def _missed_touchdowns(self) -> list[tuple[str, float]]:
-        """Planned landings (well before the end) of swings begun while judging, not detected."""
-        missed = []
-        for step in self._plan.steps:
-            if step.landing_time + 0.2 > self.last_time or step.liftoff_time < self._start_time:
-                continue
-            hit = any(
-                s == step.foot and abs(p - step.landing_time) < 1e-9 for s, _, p in self.touchdowns
-            )
-            if not hit:
-                missed.append((step.foot, step.landing_time))
-        return missed
-
     def summary(self) -> dict[str, Any]:
         """The figures, the verdict and the rules used (JSON-ready)."""
         if not self._started:
             raise ConfigError("BalanceJudge.summary() before the run started")
         r = self.rules
-        errors = [abs(a - p) for _, a, p in self.touchdowns]
-        missed = self._missed_touchdowns()
-        errors += [self.last_time - p for _, p in missed]
         out: dict[str, Any] = {
             "min_support_margin": float(self.min_margin) if self.loaded_ticks else None,
             "edge_time": self.edge_ticks * self._dt,
             "max_foot_tilt": math.degrees(self.max_tilt),
             "max_slip": self.max_slip,
             "zmp_error_rms": math.sqrt(self._zmp_sq / self._zmp_n) if self._zmp_n else None,
-            "touchdown_error": max(errors) if errors else None,
-            # [s] actual − planned, per detected landing in the order planned (+ 0.0: no -0.0)
-            "touchdown_errors": [
-                round(a - p, 6) + 0.0 for _, a, p in sorted(self.touchdowns, key=lambda x: x[2])
-            ],
+            **self.landings.summary(self._plan, self.last_time),
             "undefined_zmp_ticks": self.undefined_zmp_ticks,
-            "touchdowns": len(self.touchdowns),
-            "touchdown_bounces": self.bounces,
-            "airborne_touchdown_spikes": self.airborne_spikes,
-            "missed_touchdowns": len(missed),
             "rest_checked": self.rest_checked,
             "at_rest": self.at_rest,
             "max_rest_speed": self.max_rest_speed,
@@ -354,25 +270,6 @@ class BalanceJudge(Observer):
         return out
 
 
-def _foot_and_environment_geoms(model: Any, robot: Any) -> tuple[np.ndarray, np.ndarray]:
-    """Per geom: its foot (0 left, 1 right, -1 neither), and whether it is the environment's.
-
-    A foot's geoms are those of its foot body's subtree; the environment's are those whose
-    body is not in the robot's kinematic tree (the world's, a platform's, an obstacle's).
-    """
-    feet = [model.body(f.foot_body).id for f in robot.feet]
-    robot_root = model.body_rootid[feet[0]]
-    foot_of_body = np.full(model.nbody, -1)
-    for b in range(model.nbody):
-        a = b
-        while a > 0 and a not in feet:
-            a = model.body_parentid[a]
-        if a > 0:
-            foot_of_body[b] = feet.index(a)
-    body = model.geom_bodyid
-    return foot_of_body[body], model.body_rootid[body] != robot_root
-
-
 def in_single_support(plan: Any, t: float) -> bool:
     """Whether the plan has one foot in the air at tick ``t`` [s]: t in [lift-off, landing).
 
@@ -380,15 +277,6 @@ def in_single_support(plan: Any, t: float) -> bool:
     same way at every step, not by the rounding of the plan's sums of durations.
     """
     return plan.phase_at(t + 1e-9).kind == "single"
-
-
-def _planned_step(plan: Any, side: str, t: float) -> Any:
-    """``side``'s latest planned step that lifted off before ``t`` (None if none)."""
-    best = None
-    for step in plan.steps:
-        if step.foot == side and step.liftoff_time < t:
-            best = step if best is None or step.landing_time > best.landing_time else best
-    return best
 
 
 def judge_plan(
