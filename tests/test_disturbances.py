@@ -50,6 +50,37 @@ def test_model_error_and_floor_change_the_simulated_scene(kairo):
     assert stepped.ngeom == nominal.ngeom + 1
 
 
+@pytest.mark.parametrize("height", [0.01, -0.01])
+def test_the_step_lies_on_the_tilted_floor_and_is_of_its_material(kairo, height):
+    import mujoco
+
+    from hrpstop.robots import names
+    from hrpstop.sim.disturbances import PLATFORM_GEOM
+
+    tilt = 0.05
+    model = Disturbance(floor_tilt=tilt, step_height=height, step_at=0.4, friction=0.5).scene_model(
+        kairo
+    )
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    floor, platform = model.geom(names.FLOOR_GEOM).id, model.geom(PLATFORM_GEOM).id
+    normal = data.geom_xmat[floor].reshape(3, 3)[:, 2]
+    np.testing.assert_allclose(normal, [-np.sin(tilt), 0.0, np.cos(tilt)], atol=1e-12)
+    np.testing.assert_allclose(data.geom_xmat[platform], data.geom_xmat[floor], atol=1e-12)
+    top = data.geom_xpos[platform] + abs(height) / 2 * normal  # the platform's top face
+    # Up: the top is `height` over the floor; down: the floor is |height| under the top,
+    # and the top passes through the start (the world origin).
+    assert (top - data.geom_xpos[floor]) @ normal == pytest.approx(abs(height))
+    if height < 0:
+        assert top @ normal == pytest.approx(0.0, abs=1e-12)
+    # Its edge is step_at ahead along the floor.
+    along = np.array([np.cos(tilt), 0.0, np.sin(tilt)])
+    edge = (data.geom_xpos[platform] @ along) + (-2.0 if height > 0 else 2.0)
+    assert edge == pytest.approx(0.4)
+    assert model.geom_friction[platform, 0] == model.geom_friction[floor, 0] == 0.5
+    assert model.geom_priority[platform] == model.geom_priority[floor] > 0
+
+
 def test_a_small_push_is_survived_and_a_large_one_is_not(kairo):
     # On the first-order-hold simulator the walk survives 12 N s even without the state
     # feedback (the earlier negative control, open loop falls at 12 N s, no longer holds);

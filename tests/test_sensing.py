@@ -95,7 +95,7 @@ def test_ft_sign_and_weight(settled):
 def test_ft_zmp_matches_contact_cop(settled):
     _, model, data, sensing = settled
     meas = sensing.measure(data)
-    cop, fz = contact_cop_in_world(model, data, sensing.floor_geom)
+    cop, fz = contact_cop_in_world(model, data, sensing.environment_geoms)
     assert fz > 0
     np.testing.assert_allclose(meas.combined_zmp_in_world, cop, atol=1e-4)
     # The per-foot ZMPs, expressed in each sole frame, lie on the sole.
@@ -125,7 +125,7 @@ def test_lifted_robot_has_no_support():
     sensing = FeetSensing(model)
     assert sensing.soles_in_contact(model, data).tolist() == [False, False]
     assert sensing.support_polygon_in_world(model, data).shape == (0, 2)
-    cop, fz = contact_cop_in_world(model, data, sensing.floor_geom)
+    cop, fz = contact_cop_in_world(model, data, sensing.environment_geoms)
     assert fz == 0 and np.all(np.isnan(cop))
 
 
@@ -138,3 +138,62 @@ def test_imu_at_rest_reads_gravity(settled):
     np.testing.assert_allclose(data.sensor(names.IMU_GYRO).data, 0, atol=1e-3)
     quat_wxyz = data.sensor(names.IMU_FRAMEQUAT).data
     assert abs(quat_wxyz[0]) == pytest.approx(1.0, abs=1e-4)
+
+
+def test_a_robot_standing_on_a_platform_is_in_contact():
+    """A step down: the robot stands on a platform, the floor 10 mm below its soles.
+
+    Both soles touch the platform, which is the environment as the floor is: they are in
+    contact, the support polygon covers them and the contact CoP matches the F/T ZMP.
+    Negative control: counting contacts with the floor geom alone, the feet are in the air.
+    """
+    from hrpstop.sim.disturbances import PLATFORM_GEOM, Disturbance
+    from hrpstop.sim.failure import environment_contact_reason
+    from hrpstop.sim.feet_reading import FeetReader
+
+    robot = get_robot("kairo")
+    model = Disturbance(step_height=-0.01, step_at=1.0).scene_model(robot)
+    data = mujoco.MjData(model)
+    start = new_data(robot)  # half-sitting, the servos holding it
+    data.qpos[:], data.ctrl[:] = start.qpos, start.ctrl
+    for _ in range(1000):
+        mujoco.mj_step(model, data)
+    sensing = FeetSensing(model)
+    env = sensing.environment_geoms
+    floor, platform = model.geom(names.FLOOR_GEOM).id, model.geom(PLATFORM_GEOM).id
+    assert np.flatnonzero(env).tolist() == sorted([floor, platform])
+    assert data.geom_xpos[floor][2] == pytest.approx(-0.01)
+    assert sensing.soles_in_contact(model, data).tolist() == [True, True]
+    assert FeetReader(model, robot, env).read(data).contact == [True, True]
+    polygon = sensing.support_polygon_in_world(model, data)
+    zmp = sensing.measure(data).combined_zmp_in_world
+    assert signed_distance_to_polygon(zmp, polygon) > 0.03
+    cop, fz = contact_cop_in_world(model, data, env)
+    assert fz == pytest.approx(robot.mass * -model.opt.gravity[2], rel=1e-3)
+    np.testing.assert_allclose(zmp, cop, atol=1e-4)
+    soles = np.array([model.geom(f.sole_geom).id for f in names.FEET])
+    assert environment_contact_reason(model, data, env, soles) is None
+    # The floor alone: nothing touches it.
+    floor_only = np.zeros(model.ngeom, dtype=bool)
+    floor_only[floor] = True
+    assert FeetReader(model, robot, floor_only).read(data).contact == [False, False]
+    assert contact_cop_in_world(model, data, floor_only)[1] == 0.0
+
+
+def test_a_body_geom_on_a_platform_is_a_fall():
+    from hrpstop.sim.disturbances import PLATFORM_GEOM, Disturbance
+    from hrpstop.sim.failure import environment_pairs_reason
+
+    robot = get_robot("kairo")
+    model = Disturbance(step_height=0.01).scene_model(robot)
+    platform, floor = model.geom(PLATFORM_GEOM).id, model.geom(names.FLOOR_GEOM).id
+    soles = {model.geom(f.sole_geom).id for f in names.FEET}
+    body = next(g for g in range(model.ngeom) if g not in soles and model.geom_bodyid[g] > 0)
+    env = {platform, floor}
+    assert environment_pairs_reason(model, [(platform, body)], env, soles).endswith(
+        f"touched {PLATFORM_GEOM}"
+    )
+    assert environment_pairs_reason(model, [(body, floor)], env, soles).endswith(
+        "touched the floor"
+    )
+    assert environment_pairs_reason(model, [(min(soles), platform)], env, soles) is None

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hrpstop.control.contact import ContactHysteresis
+from hrpstop.sim.environment import environment_geoms, foot_of_geom
 
 if TYPE_CHECKING:
     from hrpstop.runs.judge import FailureRules
@@ -48,7 +49,9 @@ class LandingLog:
         normal_force: np.ndarray | None,
     ) -> None:
         self.rules = rules
-        self._foot_of_geom, self._environment_geom = _foot_and_environment_geoms(model, robot)
+        feet = [model.body(f.foot_body).id for f in robot.feet]
+        self._foot_of_geom = foot_of_geom(model, feet)
+        self._environment_geom = environment_geoms(model, feet[0])
         weight = float(robot.mass) * float(np.linalg.norm(model.opt.gravity))
         self.contact = ContactHysteresis(rules.touchdown_on * weight, rules.touchdown_off * weight)
         self.contact.reset(normal_force)
@@ -158,22 +161,3 @@ def planned_step(plan: Any, side: str, t: float) -> Any:
         if step.foot == side and step.liftoff_time < t:
             best = step if best is None or step.landing_time > best.landing_time else best
     return best
-
-
-def _foot_and_environment_geoms(model: Any, robot: Any) -> tuple[np.ndarray, np.ndarray]:
-    """Per geom: its foot (0 left, 1 right, -1 neither), and whether it is the environment's.
-
-    A foot's geoms are those of its foot body's subtree; the environment's are those whose
-    body is not in the robot's kinematic tree (the world's, a platform's, an obstacle's).
-    """
-    feet = [model.body(f.foot_body).id for f in robot.feet]
-    robot_root = model.body_rootid[feet[0]]
-    foot_of_body = np.full(model.nbody, -1)
-    for b in range(model.nbody):
-        a = b
-        while a > 0 and a not in feet:
-            a = model.body_parentid[a]
-        if a > 0:
-            foot_of_body[b] = feet.index(a)
-    body = model.geom_bodyid
-    return foot_of_body[body], model.body_rootid[body] != robot_root

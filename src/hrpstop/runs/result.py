@@ -23,6 +23,13 @@ BALANCE_KEYS = (
     "max_slip",
     "zmp_error_rms",
     "touchdown_error",
+    # the landings behind touchdown_error (runs/landings.py): per landing actual − planned
+    # [s] in the plan's order, how many, missed, bounces, in-air F/T spikes
+    "touchdown_errors",
+    "touchdowns",
+    "missed_touchdowns",
+    "touchdown_bounces",
+    "airborne_touchdown_spikes",
     "com_estimation_error_rms",
     "angular_momentum_rms",
     "max_foot_task_residual",

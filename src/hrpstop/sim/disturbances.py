@@ -15,8 +15,10 @@ A :class:`Disturbance` is a frozen, seeded description recorded with each trial:
 * ``friction``: the floor's sliding friction coefficient (the floor is given
   the higher geom priority, so this is the sole-floor contact's coefficient);
 * ``floor_tilt`` [rad] about the world y axis (positive: the floor rises ahead);
-* ``step_height`` [m]: a flat platform of that height starting ``step_at`` [m]
-  ahead of the start.
+* ``step_height`` [m]: a step of that height ``step_at`` [m] ahead of the start. Up
+  (positive): a platform from ``step_at`` on. Down (negative): the robot starts on a
+  platform that ends at ``step_at``, the floor |step_height| below it. The platform is of
+  the floor's material (its friction included) and lies on the tilted floor.
 
 :func:`parse_disturbance` reads ``"push=40,push_dir=0,push_time=0.1,friction=0.6"``.
 """
@@ -37,7 +39,9 @@ from hrpstop.robots import names
 from hrpstop.robots.description import RobotDescription
 from hrpstop.robots.measurement import Measurement
 
-__all__ = ["Disturbance", "DisturbanceState", "parse_disturbance"]
+__all__ = ["PLATFORM_GEOM", "Disturbance", "DisturbanceState", "parse_disturbance"]
+
+PLATFORM_GEOM = "step"  # the step_height platform's geom
 
 
 @dataclass(frozen=True)
@@ -100,7 +104,7 @@ class Disturbance:
         )
 
     def scene_spec(self, robot: RobotDescription) -> mujoco.MjSpec:
-        """The spec of the simulated scene: the robot's, with the floor tilted and the platform.
+        """The spec of the simulated scene: the robot's, with the floor tilted and the step.
 
         The model error, friction and priority are set on the compiled model
         (:meth:`scene_model`), not here.
@@ -108,18 +112,35 @@ class Disturbance:
         from hrpstop.robots.scene import build_scene_spec
 
         spec = build_scene_spec(robot.mjcf_path)
+        floor = spec.geom(names.FLOOR_GEOM)
+        half = -0.5 * self.floor_tilt  # rotate about -y so the floor rises towards +x
+        tilt = [math.cos(half), 0.0, math.sin(half), 0.0]
+        cos_t, sin_t = math.cos(self.floor_tilt), math.sin(self.floor_tilt)
+
+        def on_the_floor(x: float, z: float) -> list[float]:
+            """A point (x, 0, z) of the untilted scene on the tilted floor [m]."""
+            return [cos_t * x - sin_t * z, 0.0, sin_t * x + cos_t * z]
+
         if self.floor_tilt:
-            half = -0.5 * self.floor_tilt  # rotate about -y so the floor rises towards +x
-            spec.geom(names.FLOOR_GEOM).quat = [math.cos(half), 0.0, math.sin(half), 0.0]
+            floor.quat = tilt
         if self.step_height:
             h = abs(self.step_height)
+            if self.step_height > 0:  # up: the platform starts at step_at
+                centre_x, centre_z = self.step_at + 2.0, h / 2.0
+            else:  # down: the robot starts on the platform, the floor h below
+                centre_x, centre_z = self.step_at - 2.0, -h / 2.0
+                floor.pos = on_the_floor(0.0, -h)
             spec.worldbody.add_geom(
-                name="step",
+                name=PLATFORM_GEOM,
                 type=mujoco.mjtGeom.mjGEOM_BOX,
                 size=[2.0, 2.0, h / 2.0],
-                pos=[self.step_at + 2.0, 0.0, (h / 2.0) if self.step_height > 0 else -h / 2.0],
-                contype=1,
-                conaffinity=0,
+                pos=on_the_floor(centre_x, centre_z),
+                quat=tilt,
+                contype=floor.contype,
+                conaffinity=floor.conaffinity,
+                friction=floor.friction,
+                solref=floor.solref,
+                solimp=floor.solimp,
                 rgba=[0.7, 0.7, 0.6, 1.0],
             )
         return spec
@@ -132,12 +153,16 @@ class Disturbance:
             model = self.scene_spec(robot).compile()
         else:
             model = copy.deepcopy(mujoco_model(robot))
-        floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, names.FLOOR_GEOM)
-        model.geom_friction[floor_id, 0] = self.friction
         # MuJoCo mixes the friction of two geoms of equal priority by taking the larger
         # one, so with the soles at 1.0 a lower floor friction would do nothing: give
-        # the floor the higher priority so that its friction is the contact's.
-        model.geom_priority[floor_id] = int(model.geom_priority.max()) + 1
+        # the floor (and the platform) the higher priority so that its friction is the
+        # contact's.
+        priority = int(model.geom_priority.max()) + 1
+        for name in (names.FLOOR_GEOM, PLATFORM_GEOM):
+            geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+            if geom >= 0:
+                model.geom_friction[geom, 0] = self.friction
+                model.geom_priority[geom] = priority
         if self.mass_error or self.com_error:
             for b in range(1, model.nbody):
                 model.body_mass[b] *= 1.0 + self.mass_error

@@ -2,7 +2,7 @@
 
 A robot has fallen when its waist drops below a fraction of its half-sitting
 height, when the waist tilts too far from vertical, or when any geom other than
-a sole touches the floor.
+a sole touches the environment (the floor, a platform: :mod:`hrpstop.sim.environment`).
 """
 
 from __future__ import annotations
@@ -14,8 +14,9 @@ import mujoco
 import numpy as np
 
 from hrpstop.errors import check_positive
+from hrpstop.robots import names
 
-__all__ = ["FallCriteria", "floor_contact_reason", "floor_pairs_reason"]
+__all__ = ["FallCriteria", "environment_contact_reason", "environment_pairs_reason"]
 
 
 @dataclass(frozen=True)
@@ -46,25 +47,43 @@ class FallCriteria:
         return None
 
 
-def floor_contact_reason(
-    model: mujoco.MjModel, data: mujoco.MjData, floor: int, sole_geoms: np.ndarray
+def environment_contact_reason(
+    model: mujoco.MjModel, data: mujoco.MjData, environment: np.ndarray, sole_geoms: np.ndarray
 ) -> str | None:
-    """Which non-sole geom touches the floor geom ``floor`` (None: only soles do)."""
+    """Which robot geom other than a sole touches the environment (None: only soles do).
+
+    Args:
+        model: The scene.
+        data: Its state.
+        environment: (ngeom,) bool, the geoms not of the robot (the floor, a platform).
+        sole_geoms: The sole geoms' ids.
+    """
     ncon = data.ncon
     if not ncon:
         return None
     pairs = zip(
         data.contact.geom1[:ncon].tolist(), data.contact.geom2[:ncon].tolist(), strict=True
     )  # a handful of contacts: plain Python beats array calls here
-    return floor_pairs_reason(model, pairs, floor, set(np.asarray(sole_geoms).tolist()))
+    env = set(np.flatnonzero(environment).tolist())
+    return environment_pairs_reason(model, pairs, env, set(np.asarray(sole_geoms).tolist()))
 
 
-def floor_pairs_reason(
-    model: mujoco.MjModel, pairs: Iterable[tuple[int, int]], floor: int, soles: Collection[int]
+def environment_pairs_reason(
+    model: mujoco.MjModel,
+    pairs: Iterable[tuple[int, int]],
+    environment: Collection[int],
+    soles: Collection[int],
 ) -> str | None:
-    """:func:`floor_contact_reason` of the contacts' (geom1, geom2) pairs and the sole geom ids."""
+    """:func:`environment_contact_reason` of the contacts' (geom1, geom2) pairs, geom id sets."""
     for g1, g2 in pairs:
-        other = g2 if g1 == floor else g1 if g2 == floor else None
-        if other is not None and other not in soles:
-            return f"{model.geom(other).name or other} touched the floor"
+        if g1 in environment:
+            env, other = g1, g2
+        elif g2 in environment:
+            env, other = g2, g1
+        else:
+            continue
+        if other not in soles and other not in environment:
+            name = model.geom(env).name
+            where = "the floor" if name == names.FLOOR_GEOM else (name or f"geom {env}")
+            return f"{model.geom(other).name or other} touched {where}"
     return None

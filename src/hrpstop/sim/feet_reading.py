@@ -41,7 +41,7 @@ class FeetReading(NamedTuple):
 
     force: list[list[float]]  # ground reaction force on each foot [N]
     zmp: list[tuple[float, float] | None]  # each foot's ZMP on its sole plane [m]; None unloaded
-    contact: list[bool]  # the sole touches the floor with at least MIN_NORMAL_FORCE
+    contact: list[bool]  # the sole touches the environment with at least MIN_NORMAL_FORCE
     corners: list[list[list[float]]]  # the sole's 4 bottom corners (x, y), CCW [m]
     contact_pairs: list[tuple[int, int]]  # (geom1, geom2) of every MuJoCo contact
 
@@ -52,10 +52,13 @@ class FeetReader:
     Args:
         model: The scene's model.
         robot: The robot description (its feet's sites, bodies, sensors and sole geoms).
-        floor_geom: The floor's geom id.
+        environment: (ngeom,) bool, the geoms not of the robot (the floor, a platform:
+            :mod:`hrpstop.sim.environment`).
     """
 
-    def __init__(self, model: mujoco.MjModel, robot: RobotDescription, floor_geom: int) -> None:
+    def __init__(
+        self, model: mujoco.MjModel, robot: RobotDescription, environment: np.ndarray
+    ) -> None:
         """Read the ids and constants once (as FeetSensing reads them)."""
         m = self.model = model
         ft = [m.site(f.ankle_ft_site).id for f in robot.feet]
@@ -77,7 +80,7 @@ class FeetReader:
             "sole_geom": sole_geom,
             "sole_geom_list": sole_geom.tolist(),
             "corner_local": signs[None] * m.geom_size[sole_geom][:, None, :],  # (2, 4, 3)
-            "floor": floor_geom,
+            "environment": frozenset(np.flatnonzero(environment).tolist()),
             "wrench": np.zeros(6),
             "min_normal": MIN_NORMAL_FORCE,
         }
@@ -127,9 +130,14 @@ class FeetReader:
             pairs = list(
                 zip(contacts.geom1[:ncon].tolist(), contacts.geom2[:ncon].tolist(), strict=True)
             )
-            model, floor, wrench, soles = self.model, f["floor"], f["wrench"], f["sole_geom_list"]
+            model, env, wrench, soles = (
+                self.model,
+                f["environment"],
+                f["wrench"],
+                f["sole_geom_list"],
+            )
             for i, (g1, g2) in enumerate(pairs):
-                other = g2 if g1 == floor else g1 if g2 == floor else None
+                other = g2 if g1 in env else g1 if g2 in env else None
                 if other in soles:
                     mujoco.mj_contactForce(model, d, i, wrench)
                     normal[soles.index(other)] += wrench.item(0)

@@ -26,6 +26,7 @@ import numpy as np
 from hrpstop.errors import RobotError
 from hrpstop.geometry import convex_hull_vertices, polygon_margin
 from hrpstop.robots import names
+from hrpstop.sim.environment import environment_geoms
 
 __all__ = [
     "FeetSensing",
@@ -105,6 +106,7 @@ class FeetSensing:
                 f"the model lacks a sensor, site, body or geom of hrpstop.robots.names: {error}"
             ) from None
         self._floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, names.FLOOR_GEOM)
+        self._environment = environment_geoms(model, foot_bodies[0])
         # Mass of each foot below its sensor and its CoM in the sensor frame; the F/T
         # site sits on the foot body with the foot body's axes, so both frames agree
         # up to the site offset.
@@ -131,6 +133,11 @@ class FeetSensing:
     def floor_geom(self) -> int:
         """Id of the floor geom, or -1 when the model has no floor."""
         return self._floor_geom
+
+    @property
+    def environment_geoms(self) -> np.ndarray:
+        """(ngeom,) bool: the geoms not of the robot (:mod:`hrpstop.sim.environment`)."""
+        return self._environment
 
     def ground_wrenches_in_sensor(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
         """Ground reaction on each foot at its F/T site, in the site frame.
@@ -180,14 +187,18 @@ class FeetSensing:
         return world[..., :2]
 
     def soles_in_contact(self, model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
-        """Whether each sole touches the floor with at least 1 N, (2,) bool (left, right)."""
+        """Whether each sole touches the environment with at least 1 N, (2,) bool (left, right).
+
+        The environment is the floor and any other geom not of the robot (a platform).
+        """
         normal = np.zeros(2)
         wrench = np.zeros(6)
-        geom1, geom2 = data.contact.geom1, data.contact.geom2
-        on_floor = (geom1 == self._floor_geom) | (geom2 == self._floor_geom)
+        ncon = data.ncon
+        geom1, geom2 = data.contact.geom1[:ncon], data.contact.geom2[:ncon]
+        env1, env2 = self._environment[geom1], self._environment[geom2]
         for k in range(2):
             sole = self._sole_geom[k]
-            for i in np.flatnonzero(on_floor & ((geom1 == sole) | (geom2 == sole))):
+            for i in np.flatnonzero(((geom1 == sole) & env2) | ((geom2 == sole) & env1)):
                 mujoco.mj_contactForce(model, data, int(i), wrench)
                 normal[k] += wrench[0]
         return normal >= MIN_NORMAL_FORCE
@@ -200,21 +211,24 @@ class FeetSensing:
 
 
 def contact_cop_in_world(
-    model: mujoco.MjModel, data: mujoco.MjData, floor_geom: int, plane_z: float = 0.0
+    model: mujoco.MjModel, data: mujoco.MjData, environment: np.ndarray, plane_z: float = 0.0
 ) -> tuple[np.ndarray, float]:
-    """CoP of every robot-floor contact force (from ``mj_contactForce``), for checking.
+    """CoP of every robot-environment contact force (from ``mj_contactForce``), for checking.
 
     Args:
         model: the compiled scene.
         data: current state (after ``mj_forward`` or ``mj_step``).
-        floor_geom: id of the floor geom.
-        plane_z: floor height [m].
+        environment: (ngeom,) bool, the geoms not of the robot
+            (:attr:`FeetSensing.environment_geoms`): the floor, a platform.
+        plane_z: height of the plane the CoP is taken on [m].
 
     Returns:
-        CoP (2,) [m] (NaN if nothing touches the floor) and the total vertical force [N].
+        CoP (2,) [m] (NaN if nothing touches the environment) and the total vertical force [N].
     """
     contacts = data.contact
-    rows = np.flatnonzero((contacts.geom1 == floor_geom) | (contacts.geom2 == floor_geom))
+    ncon = data.ncon
+    env1, env2 = environment[contacts.geom1[:ncon]], environment[contacts.geom2[:ncon]]
+    rows = np.flatnonzero(env1 != env2)  # one side the robot's, the other the environment's
     wrench = np.zeros(6)
     local = np.zeros((len(rows), 3))  # force in each contact frame (normal, tangent, tangent)
     for n, i in enumerate(rows):
@@ -224,7 +238,7 @@ def contact_cop_in_world(
     # from geom1, so flip it where the robot is geom1.
     frames = contacts.frame[rows].reshape(-1, 3, 3)
     force = np.einsum("nji,nj->ni", frames, local)
-    force *= np.where(contacts.geom2[rows] == floor_geom, -1.0, 1.0)[:, None]
+    force *= np.where(env2[rows], -1.0, 1.0)[:, None]
     force_total = force.sum(axis=0)
     torque_total = np.cross(contacts.pos[rows], force).sum(axis=0)  # about the world origin
     return zmp_on_plane(force_total, torque_total, plane_z), float(force_total[2])

@@ -20,7 +20,7 @@ from hrpstop.errors import ConfigError, SimulationError
 from hrpstop.robots import loading
 from hrpstop.robots.description import RobotDescription
 from hrpstop.robots.measurement import Measurement
-from hrpstop.sim.failure import FallCriteria, floor_pairs_reason
+from hrpstop.sim.failure import FallCriteria, environment_pairs_reason
 from hrpstop.sim.feet_reading import FeetReader, FeetReading, foot_zmp_array
 from hrpstop.sim.sensing import FeetSensing, convex_hull_vertices, polygon_margin
 
@@ -103,12 +103,13 @@ class Simulator:
             )
         self._base_body = self.model.body(robot.base_body).id
         self._joint_qpos_adr = self.model.jnt_qposadr[self.model.actuator_trnid[:, 0]]
-        self._floor = self.sensing.floor_geom
         self._sole_geoms = {self.model.geom(f.sole_geom).id for f in robot.feet}
         self._nominal_base_height = robot.base_height
         self._kv_over_kp = np.array([g.kv / g.kp for g in robot.servo_gains])
         self._no_feed = np.zeros(self.model.nu)  # the feed-forward without rate references
-        self._feet = FeetReader(self.model, robot, self.sensing.floor_geom)
+        environment = self.sensing.environment_geoms
+        self._environment = frozenset(np.flatnonzero(environment).tolist())
+        self._feet = FeetReader(self.model, robot, environment)
 
     def reset(self, q: np.ndarray) -> None:
         """Put the robot at Pinocchio configuration ``q``, at rest, servos holding it."""
@@ -274,8 +275,8 @@ class Simulator:
         tilt = float(np.arccos(min(max(cos_tilt, -1.0), 1.0)))
         reason = self.fall.base_reason(base_pos[2], self._nominal_base_height, tilt)
         if reason is None:
-            reason = floor_pairs_reason(
-                self.model, feet.contact_pairs, self._floor, self._sole_geoms
+            reason = environment_pairs_reason(
+                self.model, feet.contact_pairs, self._environment, self._sole_geoms
             )
         return Measurement(
             time=float(d.time),

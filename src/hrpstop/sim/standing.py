@@ -18,7 +18,7 @@ from hrpstop.errors import check_positive, check_range
 from hrpstop.robots import names
 from hrpstop.robots.description import RobotDescription
 from hrpstop.robots.loading import mujoco_model, new_data
-from hrpstop.sim.failure import FallCriteria, floor_contact_reason
+from hrpstop.sim.failure import FallCriteria, environment_contact_reason
 from hrpstop.sim.sensing import FeetSensing, contact_cop_in_world, signed_distance_to_polygon
 
 __all__ = ["FallDetector", "StandResult", "run_standing"]
@@ -36,7 +36,7 @@ class FallDetector:
     ):
         """Prepare the detector for ``model``; ``base_height`` is the start height [m]."""
         self._model = model
-        self._floor = model.geom(names.FLOOR_GEOM).id
+        self._environment = FeetSensing(model).environment_geoms
         self._soles = np.array([model.geom(f.sole_geom).id for f in names.FEET])
         self._base = model.body(robot.base_body).id
         self._base_height = base_height
@@ -47,7 +47,10 @@ class FallDetector:
         tilt = float(np.arccos(np.clip(data.xmat[self._base][8], -1.0, 1.0)))
         if self._criteria.base_reason(data.xpos[self._base][2], self._base_height, tilt):
             return True
-        return floor_contact_reason(self._model, data, self._floor, self._soles) is not None
+        return (
+            environment_contact_reason(self._model, data, self._environment, self._soles)
+            is not None
+        )
 
 
 @dataclass(frozen=True)
@@ -126,7 +129,7 @@ def run_standing(
         if data.time < settle:
             continue
         zmp = sensing.measure(data).combined_zmp_in_world
-        cop, _ = contact_cop_in_world(model, data, sensing.floor_geom)
+        cop, _ = contact_cop_in_world(model, data, sensing.environment_geoms)
         polygon = sensing.support_polygon_in_world(model, data)
         worst_disagreement = max(worst_disagreement, float(np.linalg.norm(zmp - cop)))
         min_margin = min(min_margin, float(signed_distance_to_polygon(zmp, polygon)))
