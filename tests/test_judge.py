@@ -209,5 +209,31 @@ def test_a_landing_on_a_platform_is_a_touchdown():
     # The controller does not know the platform: the first foot meets it 110 ms early,
     # and the next two, raised by what that landing taught, 75 and 35 ms late.
     assert all(abs(e) < 0.2 for e in out["touchdown_errors"]), out["touchdown_errors"]
-    soles_z = session.sim.data.geom_xpos[judge._sole_geom][:, 2]
-    assert np.all(soles_z > 0.004)  # both feet stand on the platform, above the floor plane
+    assert np.all(_sole_bottoms_z(session, judge) > 0.004)  # both feet stand on the platform
+
+
+def test_a_step_down_lands_late_on_the_lower_floor():
+    # A step down of 3 mm (the robot starts on a platform ending at x = 0.2 m, between its
+    # standing toes and its first landing's heel): the first foot keeps descending past its
+    # planned landing until its F/T sensor sees the lower floor, and lands 70 ms late; the
+    # next two, lowered by what it taught, land early. Without the step (a negative
+    # step_height did nothing until 8c40b90) the first landing is 15 ms early and the feet
+    # end on the floor plane.
+    kairo = get_robot("kairo")
+    params = dataclasses.replace(walk_params_for(kairo, 2), step_length=0.3)
+    plan = straight_walk(params)
+    session = Session(kairo, plan, disturbance=Disturbance(step_height=-0.003, step_at=0.2))
+    assert session.sim.measure().in_contact.tolist() == [True, True]  # on the platform
+    judge = BalanceJudge()
+    Loop(session, [judge]).run(max_ticks=round((plan.end_time + 0.3) / session.dt))
+    out = judge.summary()
+    assert out["touchdowns"] == 3 and out["missed_touchdowns"] == 0, out
+    assert out["touchdown_errors"][0] > 0.04, out["touchdown_errors"]
+    assert np.all(_sole_bottoms_z(session, judge) < -0.002)  # both feet on the lower floor
+    assert not judge.fell
+
+
+def _sole_bottoms_z(session, judge):
+    """Height of each sole box's bottom face [m] (the soles are flat to within 0.2°)."""
+    model, data = session.sim.model, session.sim.data
+    return data.geom_xpos[judge._sole_geom][:, 2] - model.geom_size[judge._sole_geom][:, 2]
