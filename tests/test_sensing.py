@@ -164,19 +164,22 @@ def test_a_robot_standing_on_a_platform_is_in_contact():
     assert np.flatnonzero(env).tolist() == sorted([floor, platform])
     assert data.geom_xpos[floor][2] == pytest.approx(-0.01)
     assert sensing.soles_in_contact(model, data).tolist() == [True, True]
-    assert FeetReader(model, robot, env).read(data).contact == [True, True]
+    assert FeetReader(model, robot, sensing.environment_geom_ids).read(data).contact == [
+        True,
+        True,
+    ]
     polygon = sensing.support_polygon_in_world(model, data)
     zmp = sensing.measure(data).combined_zmp_in_world
     assert signed_distance_to_polygon(zmp, polygon) > 0.03
     cop, fz = contact_cop_in_world(model, data, env)
     assert fz == pytest.approx(robot.mass * -model.opt.gravity[2], rel=1e-3)
     np.testing.assert_allclose(zmp, cop, atol=1e-4)
-    soles = np.array([model.geom(f.sole_geom).id for f in names.FEET])
-    assert environment_contact_reason(model, data, env, soles) is None
+    soles = {model.geom(f.sole_geom).id for f in names.FEET}
+    assert environment_contact_reason(model, data, sensing.environment_geom_ids, soles) is None
     # The floor alone: nothing touches it.
     floor_only = np.zeros(model.ngeom, dtype=bool)
     floor_only[floor] = True
-    assert FeetReader(model, robot, floor_only).read(data).contact == [False, False]
+    assert FeetReader(model, robot, {floor}).read(data).contact == [False, False]
     assert contact_cop_in_world(model, data, floor_only)[1] == 0.0
 
 

@@ -11,7 +11,6 @@ from collections.abc import Collection, Iterable
 from dataclasses import dataclass
 
 import mujoco
-import numpy as np
 
 from hrpstop.errors import check_positive
 from hrpstop.robots import names
@@ -48,14 +47,18 @@ class FallCriteria:
 
 
 def environment_contact_reason(
-    model: mujoco.MjModel, data: mujoco.MjData, environment: np.ndarray, sole_geoms: np.ndarray
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    environment: Collection[int],
+    sole_geoms: Collection[int],
 ) -> str | None:
     """Which robot geom other than a sole touches the environment (None: only soles do).
 
     Args:
         model: The scene.
         data: Its state.
-        environment: (ngeom,) bool, the geoms not of the robot (the floor, a platform).
+        environment: The ids of the geoms not of the robot (the floor, a platform:
+            :attr:`~hrpstop.sim.sensing.FeetSensing.environment_geom_ids`).
         sole_geoms: The sole geoms' ids.
     """
     ncon = data.ncon
@@ -64,8 +67,7 @@ def environment_contact_reason(
     pairs = zip(
         data.contact.geom1[:ncon].tolist(), data.contact.geom2[:ncon].tolist(), strict=True
     )  # a handful of contacts: plain Python beats array calls here
-    env = set(np.flatnonzero(environment).tolist())
-    return environment_pairs_reason(model, pairs, env, set(np.asarray(sole_geoms).tolist()))
+    return environment_pairs_reason(model, pairs, environment, sole_geoms)
 
 
 def environment_pairs_reason(

@@ -8,6 +8,7 @@ which runs every 5 ms control tick.
 from __future__ import annotations
 
 import math
+from collections.abc import Collection
 from typing import NamedTuple
 
 import mujoco
@@ -52,12 +53,12 @@ class FeetReader:
     Args:
         model: The scene's model.
         robot: The robot description (its feet's sites, bodies, sensors and sole geoms).
-        environment: (ngeom,) bool, the geoms not of the robot (the floor, a platform:
-            :mod:`hrpstop.sim.environment`).
+        environment: The ids of the geoms not of the robot (the floor, a platform:
+            :attr:`~hrpstop.sim.sensing.FeetSensing.environment_geom_ids`).
     """
 
     def __init__(
-        self, model: mujoco.MjModel, robot: RobotDescription, environment: np.ndarray
+        self, model: mujoco.MjModel, robot: RobotDescription, environment: Collection[int]
     ) -> None:
         """Read the ids and constants once (as FeetSensing reads them)."""
         m = self.model = model
@@ -80,7 +81,7 @@ class FeetReader:
             "sole_geom": sole_geom,
             "sole_geom_list": sole_geom.tolist(),
             "corner_local": signs[None] * m.geom_size[sole_geom][:, None, :],  # (2, 4, 3)
-            "environment": frozenset(np.flatnonzero(environment).tolist()),
+            "environment": frozenset(environment),
             "wrench": np.zeros(6),
             "min_normal": MIN_NORMAL_FORCE,
         }

@@ -105,8 +105,8 @@ class FeetSensing:
             raise RobotError(
                 f"the model lacks a sensor, site, body or geom of hrpstop.robots.names: {error}"
             ) from None
-        self._floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, names.FLOOR_GEOM)
         self._environment = environment_geoms(model, foot_bodies[0])
+        self._environment_ids = frozenset(np.flatnonzero(self._environment).tolist())
         # Mass of each foot below its sensor and its CoM in the sensor frame; the F/T
         # site sits on the foot body with the foot body's axes, so both frames agree
         # up to the site offset.
@@ -130,14 +130,14 @@ class FeetSensing:
         return cls(model)
 
     @property
-    def floor_geom(self) -> int:
-        """Id of the floor geom, or -1 when the model has no floor."""
-        return self._floor_geom
-
-    @property
     def environment_geoms(self) -> np.ndarray:
         """(ngeom,) bool: the geoms not of the robot (:mod:`hrpstop.sim.environment`)."""
         return self._environment
+
+    @property
+    def environment_geom_ids(self) -> frozenset[int]:
+        """The same geoms' ids, for the per-contact loops on plain ints."""
+        return self._environment_ids
 
     def ground_wrenches_in_sensor(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
         """Ground reaction on each foot at its F/T site, in the site frame.

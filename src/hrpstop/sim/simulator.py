@@ -107,9 +107,8 @@ class Simulator:
         self._nominal_base_height = robot.base_height
         self._kv_over_kp = np.array([g.kv / g.kp for g in robot.servo_gains])
         self._no_feed = np.zeros(self.model.nu)  # the feed-forward without rate references
-        environment = self.sensing.environment_geoms
-        self._environment = frozenset(np.flatnonzero(environment).tolist())
-        self._feet = FeetReader(self.model, robot, environment)
+        self._environment = self.sensing.environment_geom_ids
+        self._feet = FeetReader(self.model, robot, self._environment)
 
     def reset(self, q: np.ndarray) -> None:
         """Put the robot at Pinocchio configuration ``q``, at rest, servos holding it."""

@@ -36,8 +36,8 @@ class FallDetector:
     ):
         """Prepare the detector for ``model``; ``base_height`` is the start height [m]."""
         self._model = model
-        self._environment = FeetSensing(model).environment_geoms
-        self._soles = np.array([model.geom(f.sole_geom).id for f in names.FEET])
+        self._environment = FeetSensing(model).environment_geom_ids
+        self._soles = frozenset(model.geom(f.sole_geom).id for f in names.FEET)
         self._base = model.body(robot.base_body).id
         self._base_height = base_height
         self._criteria = FallCriteria() if criteria is None else criteria
