@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hrpstop.errors import ConfigError, check_positive
+from hrpstop.pattern.gait import other_foot
 
 __all__ = ["LandingCompensation", "LandingParams", "TouchdownParams", "TouchdownTiming"]
 
@@ -237,7 +238,7 @@ class TouchdownTiming:
                     lift_z = feet[side].sample(t0 - 1e-9)[0][2]
                     height = swing_z[side] - lift_z
                     if self.params.liftoff_relative:
-                        other = "right" if side == "left" else "left"
+                        other = other_foot(side)
                         height -= swing_z[other] - feet[other].sample(t)[0][2]
                     self.liftoff(height)
                     if not self.errors:

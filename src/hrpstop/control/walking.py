@@ -40,7 +40,7 @@ from hrpstop.control.walking_config import (
     half_sitting_configuration,
 )
 from hrpstop.control.wholebody import WholeBodyIK
-from hrpstop.pattern.gait import FootstepPlan, Phase, Step
+from hrpstop.pattern.gait import FootstepPlan, Phase, Step, other_foot
 from hrpstop.pattern.generator import PatternGenerator, PatternSample
 from hrpstop.pattern.preview import PreviewGains
 from hrpstop.robots.description import RobotDescription
@@ -258,7 +258,7 @@ class WalkingController:
                         rate[2] += dz_rate
                 self._swing_z[side] = float(pose[2])  # before the lean compensation
             if self.landing is not None:
-                other = "right" if side == "left" else "left"
+                other = other_foot(side)
                 pose, extra = self.landing.correct(
                     side, self._swing_phase(side, t), pose, sampled[other][0][:3]
                 )
@@ -299,15 +299,23 @@ class WalkingController:
 
         A foot that the F/T sensor sees on the floor in the last part of its planned
         swing (an early touchdown) is a support foot from then on: the stabilizer's
-        force distribution and force-difference control take it over.
+        force distribution and force-difference control take it over. Its mirror, a
+        foot the sensor still sees on the floor in the first part of its swing (a late
+        lift-off), stays a support foot until the sensor sees it leave.
         """
         if not self.feet[side].is_swinging(t):
             return False
-        if not self.config.early_contact:
+        cfg = self.config
+        if not (cfg.early_contact or cfg.late_liftoff):
+            return True
+        if not self.contact.state[SIDES.index(side)]:
             return True
         phase = self._swing_phase(side, t)
-        touched = bool(self.contact.state[SIDES.index(side)])
-        return not (touched and phase is not None and phase > self.config.early_contact_phase)
+        if phase is None:
+            return True
+        early = cfg.early_contact and phase > cfg.early_contact_phase
+        late = cfg.late_liftoff and phase < cfg.late_liftoff_phase
+        return not (early or late)
 
     def feedback(self, meas: Measurement) -> None:
         """Hand the latest measurement to the stabilizer (no-op when it is off)."""

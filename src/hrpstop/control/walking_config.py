@@ -62,6 +62,11 @@ class WalkingConfig:
     # support foot for the stabilizer (early touchdown); False: the plan's phase decides.
     early_contact: bool = True
     early_contact_phase: float = 0.8  # [1]
+    # Its mirror: a foot the F/T sensor still sees on the floor before this part of its
+    # swing (a late lift-off) stays a support foot for the stabilizer, so that the force
+    # distribution and the force-difference loop finish unloading it; False: the plan.
+    late_liftoff: bool = True
+    late_liftoff_phase: float = 0.2  # [1]
     # Add the CoM offset that cancels the predicted multibody ZMP shift of the whole
     # body's angular momentum (control.momentum_feedforward); off: the plain cart-table
     # CoM. On by default, chosen by measurement (docs/balance.md).
@@ -95,6 +100,12 @@ class WalkingConfig:
             raise ConfigError(f"preview must be PreviewParams or None, got {type(self.preview)}")
         if self.com_source not in ("estimate", "truth"):
             raise ConfigError(f"com_source={self.com_source!r}; valid: 'estimate', 'truth'")
+        if not 0.0 <= self.late_liftoff_phase < self.early_contact_phase <= 1.0:
+            raise ConfigError(
+                f"late_liftoff_phase={self.late_liftoff_phase}, early_contact_phase="
+                f"{self.early_contact_phase}; valid: 0 <= late_liftoff_phase < "
+                "early_contact_phase <= 1 (parts of the swing)"
+            )
         if self.lift_height > 0.3:
             raise ConfigError(f"lift_height={self.lift_height} m; valid: (0, 0.3] m")
         if not isinstance(self.deflection, bool) and self.deflection not in DEFLECTION_MODES:
@@ -147,6 +158,7 @@ class WalkingConfig:
 #: the fields whose default has changed since (a file that lacks the field was made so).
 BEFORE_THE_FIELD = {
     "step_adjustment": "False",  # on by default since 2026-12-21
+    "late_liftoff": "False",  # added on by default 2026-12-24
 }
 
 
