@@ -76,16 +76,14 @@ def test_in_mujoco_planned_deflection_tracks_the_zmp_better(walks):
     # the landing change's controller, 2026-12-21: off 14.9 mm against 11.0 mm planned;
     # with kairo's force-difference gain of 2026-12-24: off 13.9, measured 12.0, planned
     # 10.6 mm; with the first landing's prior against the standing foot, 2026-12-24, night:
-    # 13.5, 11.5 and 10.2 mm; with the late lift-off rule, 2026-12-24, which takes part
-    # of what the planned loads took out: 12.0 against 9.9 mm planned). Its margin was
-    # larger than off's until kairo's faster
+    # 13.5, 11.5 and 10.2 mm). Its margin was larger than off's until kairo's faster
     # force-difference loop (2026-12-24: 41.9 against 46.4 mm; now 43.3 against 46.2 mm);
     # it stays over the 20 mm. Its landings were no later than off's until that
     # prior; now off's are within 5 ms and planned's within the 10 ms (the closing
     # step, -10 ms with either prior).
     off, measured, planned = walks[False], walks["measured"], walks["planned"]
     assert not planned["failed"], planned["failure_reason"]
-    assert planned["zmp_error_rms"] < off["zmp_error_rms"] - 0.0015  # [m]
+    assert planned["zmp_error_rms"] < off["zmp_error_rms"] - 0.003  # [m]
     assert planned["zmp_error_rms"] < measured["zmp_error_rms"] - 0.001  # [m]
     assert planned["min_support_margin"] > 0.020  # [m]
     assert planned["touchdown_error"] <= 0.010 + 1e-9  # [s]

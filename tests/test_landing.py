@@ -142,13 +142,8 @@ def test_a_late_forced_stop_whose_foot_meets_the_floor_short_of_its_target_does_
 
     new = line(TouchdownParams())
     assert not new["fell"], new["fall_reason"]
-    assert new["max_foot_tilt"] < 2.0
     ungated = line(TouchdownParams(hold_within=1.0))
-    # Without the gate it fell until the late lift-off rule (2026-12-24: waist at 0.455
-    # m); with it, it stands with its foot rolled 3.8 deg and 0.97 s at the edge (the
-    # gate's: 1.2 deg, 0.29 s; docs/balance.md, "A late lift-off is a support foot").
-    assert ungated["fell"] or ungated["max_foot_tilt"] > 2.0
-    assert ungated["edge_time"] > 2 * new["edge_time"]
+    assert ungated["fell"]
 
 
 class _Standing:

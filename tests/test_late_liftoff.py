@@ -3,7 +3,8 @@
 At a planned lift-off after kairo's 0.1 s double support the lifting foot still carries
 part of the weight. While its F/T sensor sees it on the floor in the first part of its
 swing, the stabilizer keeps it in the force distribution and the force-difference loop
-(``WalkingConfig.late_liftoff``), instead of leaving that load unregulated.
+(``WalkingConfig.late_liftoff``, ``--late-liftoff``), instead of leaving that load
+unregulated. An option, off by default (docs/balance.md).
 """
 
 import pytest
@@ -75,3 +76,16 @@ def test_in_mujoco_the_rule_acts_after_the_lift_offs_and_lowers_the_zmp_error():
     (rms_on, ticks_on), (rms_off, ticks_off) = results[True], results[False]
     assert ticks_on > 0 and ticks_off == 0
     assert rms_on < rms_off - 0.001, (rms_on, rms_off)  # [m]
+
+
+def test_the_cli_switch_reaches_the_config_and_is_off_by_default():
+    import argparse
+
+    from hrpstop.cli._common import add_trial_outputs, walking_config_from
+
+    p = argparse.ArgumentParser()
+    add_trial_outputs(p)
+    assert walking_config_from(p.parse_args([])).late_liftoff is False
+    assert WalkingConfig().late_liftoff is False
+    assert walking_config_from(p.parse_args(["--late-liftoff"])).late_liftoff is True
+    assert walking_config_from(p.parse_args(["--no-late-liftoff"])).late_liftoff is False

@@ -215,14 +215,12 @@ def test_a_stored_config_repr_matches_its_config_across_added_fields():
         "anchor_on_plan=True, deflection=False, early_contact=True, early_contact_phase=0.8, "
         "momentum_feedforward=True, ramp_feedforward=True)"
     )  # written before step_adjustment existed
-    # step_adjustment and late_liftoff came later, on by default: the old file is the
-    # controller without them.
-    before = WalkingConfig(step_adjustment=False, late_liftoff=False)
-    assert config_matches(old, before)
+    # step_adjustment came later, off; its default is on since: the old file is the
+    # controller without it.
+    assert config_matches(old, WalkingConfig(step_adjustment=False))
     assert not config_matches(old, WalkingConfig())
-    assert not config_matches(old, WalkingConfig(step_adjustment=False))
     assert not config_matches(old.replace("ramp_feedforward=True", "ramp_feedforward=False"),
-                              before)  # fmt: skip
+                              WalkingConfig(step_adjustment=False))  # fmt: skip
     assert config_matches(
         repr(WalkingConfig(deflection="planned")), WalkingConfig(deflection="planned")
     )

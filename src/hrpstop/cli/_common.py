@@ -101,6 +101,12 @@ def add_controller_switches(p: Any) -> None:
     )
     _add_switch(
         p,
+        "--late-liftoff",
+        "a foot the F/T sensor still sees on the floor early in its planned swing stays a "
+        "support foot for the stabilizer until it leaves (default: off; docs/balance.md)",
+    )
+    _add_switch(
+        p,
         "--hip-strategy",
         "the hip strategy: the DCM feedback's ZMP beyond the standing sole becomes a rate "
         "of the centroidal angular momentum the whole-body IK turns the upper body for "
@@ -119,7 +125,11 @@ def walking_config_from(args: Any, **fields: Any) -> Any:
     """The WalkingConfig of the controller options (IK choice, feed-forwards, deflection)."""
     from hrpstop.control.walking_config import WalkingConfig
 
-    for name in ("momentum_feedforward", "ramp_feedforward", "step_adjustment", "hip_strategy"):
+    switches = (
+        "momentum_feedforward", "ramp_feedforward", "step_adjustment", "late_liftoff",
+        "hip_strategy",
+    )  # fmt: skip
+    for name in switches:
         if getattr(args, name, None) is not None:
             fields[name] = getattr(args, name)
     mode = getattr(args, "deflection", None)

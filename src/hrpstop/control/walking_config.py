@@ -64,8 +64,10 @@ class WalkingConfig:
     early_contact_phase: float = 0.8  # [1]
     # Its mirror: a foot the F/T sensor still sees on the floor before this part of its
     # swing (a late lift-off) stays a support foot for the stabilizer, so that the force
-    # distribution and the force-difference loop finish unloading it; False: the plan.
-    late_liftoff: bool = True
+    # distribution and the force-difference loop finish unloading it. Off by default:
+    # it lowers kairo's walking ZMP error but costs the Monte Carlo's capture-point
+    # stops passes by edge time (docs/balance.md, "A late lift-off is a support foot").
+    late_liftoff: bool = False
     late_liftoff_phase: float = 0.2  # [1]
     # Add the CoM offset that cancels the predicted multibody ZMP shift of the whole
     # body's angular momentum (control.momentum_feedforward); off: the plain cart-table
@@ -158,7 +160,6 @@ class WalkingConfig:
 #: the fields whose default has changed since (a file that lacks the field was made so).
 BEFORE_THE_FIELD = {
     "step_adjustment": "False",  # on by default since 2026-12-21
-    "late_liftoff": "False",  # added on by default 2026-12-24
 }
 
 
