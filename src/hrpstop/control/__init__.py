@@ -7,8 +7,10 @@ Modules, in the order a tick uses them:
   generator);
 * :mod:`~hrpstop.control.swing` (swing-foot trajectories and re-plans) and
   :mod:`~hrpstop.control.landing` (lean compensation, touchdown timing);
-* :mod:`~hrpstop.control.contact` (F/T contact hysteresis) and
-  :mod:`~hrpstop.control.estimation` (kinematic-inertial CoM);
+* :mod:`~hrpstop.control.contact` (F/T contact hysteresis),
+  :mod:`~hrpstop.control.support_rules` (which feet swing for the stabilizer: early
+  touchdowns, late lift-offs) and :mod:`~hrpstop.control.estimation` (kinematic-inertial
+  CoM);
 * :mod:`~hrpstop.control.stabilizer` (DCM feedback, wrench distribution, force-difference
   and CoP damping control) and :mod:`~hrpstop.control.deflection` (servo deflection
   feed-forward, off);

@@ -31,6 +31,7 @@ from hrpstop.control.ik_interface import (
 )
 from hrpstop.control.landing import LandingCompensation, TouchdownTiming
 from hrpstop.control.stabilizer import Stabilizer, base_roll_pitch, stabilizer_gains_for
+from hrpstop.control.support_rules import swing_phase, swings_for_stabilizer
 from hrpstop.control.swing import CubicSegment, FootTrajectory
 from hrpstop.control.swing import pose4 as _pose4
 from hrpstop.control.swing_speed import leg_columns, replan_speed_ratio
@@ -282,40 +283,13 @@ class WalkingController:
         return self._last_out
 
     def _swing_phase(self, side: str, t: float) -> float | None:
-        """Progress in [0, 1] of ``side``'s swing at ``t``; None when the foot stands.
-
-        A swing re-planned in the air counts from its original lift-off, so that what
-        fades in over the swing (the lean compensation) does not restart at a stop.
-        """
-        traj = self.feet[side]
-        swing = traj.last_swing(t) if traj.is_swinging(t) else None
-        if swing is None or not swing[1] > swing[0]:
-            return None
-        t0, t1 = swing
-        return min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+        """Progress in [0, 1] of ``side``'s swing at ``t``; None when it stands (swing_phase)."""
+        return swing_phase(self.feet[side], t)
 
     def _swinging(self, side: str, t: float) -> bool:
-        """Whether ``side`` swings at ``t`` for the stabilizer.
-
-        A foot that the F/T sensor sees on the floor in the last part of its planned
-        swing (an early touchdown) is a support foot from then on: the stabilizer's
-        force distribution and force-difference control take it over. Its mirror, a
-        foot the sensor still sees on the floor in the first part of its swing (a late
-        lift-off), stays a support foot until the sensor sees it leave.
-        """
-        if not self.feet[side].is_swinging(t):
-            return False
-        cfg = self.config
-        if not (cfg.early_contact or cfg.late_liftoff):
-            return True
-        if not self.contact.state[SIDES.index(side)]:
-            return True
-        phase = self._swing_phase(side, t)
-        if phase is None:
-            return True
-        early = cfg.early_contact and phase > cfg.early_contact_phase
-        late = cfg.late_liftoff and phase < cfg.late_liftoff_phase
-        return not (early or late)
+        """Whether ``side`` swings at ``t`` for the stabilizer (swings_for_stabilizer)."""
+        in_contact = bool(self.contact.state[SIDES.index(side)])
+        return swings_for_stabilizer(self.config, self.feet[side], t, in_contact)
 
     def feedback(self, meas: Measurement) -> None:
         """Hand the latest measurement to the stabilizer (no-op when it is off)."""
